@@ -1,0 +1,51 @@
+# One-command set-up: every target builds .venv from requirements.lock first.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: help venv test book lab codegen check-codegen bench notebooks lock clean
+
+help:
+	@echo "make test      create .venv from requirements.lock and run the whole test suite"
+	@echo "make book      create .venv and build the HTML book into _build/html (warnings fail)"
+	@echo "make lab       open JupyterLab; chapters in book/ open as notebooks (jupytext)"
+	@echo "make codegen   regenerate quadlib/_generated.py from derivations/"
+	@echo "make bench     run the benchmark scripts in benchmarks/"
+	@echo "make lock      re-resolve requirements.lock from pyproject.toml (needs the network)"
+
+venv: $(STAMP)
+
+$(STAMP): requirements.lock pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet -r requirements.lock
+	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -n 2 --dist loadgroup
+
+book: $(STAMP)
+	$(BIN)/jupyter-book build . -W -n --keep-going
+
+lab: $(STAMP)
+	$(BIN)/jupyter lab book/
+
+codegen: $(STAMP)
+	$(BIN)/python -m derivations.codegen
+
+check-codegen: $(STAMP)
+	$(BIN)/python -m derivations.codegen --check
+
+bench: $(STAMP)
+	@for f in benchmarks/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done
+
+lock:
+	rm -rf .lockenv
+	$(PYTHON) -m venv .lockenv
+	.lockenv/bin/python -m pip install --quiet -e ".[book,test]"
+	.lockenv/bin/python -m pip freeze --exclude-editable > requirements.lock
+	rm -rf .lockenv
+
+clean:
+	rm -rf _build .pytest_cache .hypothesis

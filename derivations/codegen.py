@@ -1,0 +1,189 @@
+# Writes quadlib/_generated.py from the derivations: `python -m derivations.codegen [--check]`.
+"""Code generation: the symbolic results of ``derivations`` printed as numeric Python.
+
+Every generated function comes in two flavours from the same common-subexpression
+elimination (cse):
+
+* ``<name>_scalar(*args)`` takes Python floats, uses the ``math`` module and returns a small
+  ndarray; it is the fast path for ODE right-hand sides.
+* ``<name>_batch(*args)`` takes arrays that broadcast against each other, uses numpy and
+  returns an array of shape ``broadcast_shape + output_shape``.
+
+The output is deterministic: arguments keep the order given in the spec, cse symbols are
+numbered in traversal order, and sympy's printers sort the terms of every sum and product,
+so the file is byte-identical across runs and hash seeds. ``--check`` regenerates in memory
+and fails with a unified diff when the committed file is stale.
+"""
+
+import argparse
+import difflib
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import sympy as sp
+from sympy.printing.numpy import NumPyPrinter
+from sympy.printing.pycode import PythonCodePrinter
+
+__all__ = ["Spec", "specs", "render", "main", "TARGET"]
+
+TARGET = Path(__file__).resolve().parent.parent / "quadlib" / "_generated.py"
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One generated function: its name, ordered arguments, matrix output and docstring."""
+
+    name: str
+    args: tuple
+    expr: sp.Matrix
+    doc: str
+    source: str
+
+
+def specs():
+    """The list of functions to generate, built by calling the derivation steps."""
+    from . import angular_velocity as av
+    from . import frames
+    from .symbols import ATTITUDE_STATE, PHI, PSI, THETA, angle_rates, phi, psi, theta
+    from .symbols import to_state_symbols
+
+    B = frames.operator_B(PSI, THETA, PHI)
+    Omega_t = av.body_rates_from_omega(frames.operator_B(psi, theta, phi), av.inertial_angular_velocity(psi, theta, phi))
+    Omega = to_state_symbols(Omega_t)
+    J = to_state_symbols(av.rate_matrix(Omega_t, angle_rates))
+    return [
+        Spec(
+            "rotation_matrix",
+            (PSI, THETA, PHI),
+            B,
+            "Arnold's operator B = R_psi R_theta R_phi, Eq. (4). Output shape (3, 3).",
+            "derivations.frames.operator_B",
+        ),
+        Spec(
+            "body_rates",
+            ATTITUDE_STATE,
+            Omega,
+            "Body angular velocity Omega of Eq. (18) [rad/s]. Output shape (3,).",
+            "derivations.angular_velocity.body_rates_from_omega",
+        ),
+        Spec(
+            "rate_matrix",
+            (THETA, PHI),
+            J,
+            "The matrix J(theta, phi) with Omega = J (dpsi, dtheta, dphi)^T. Output shape (3, 3).",
+            "derivations.angular_velocity.rate_matrix",
+        ),
+    ]
+
+
+class _ScalarPrinter(PythonCodePrinter):
+    """math-module printer that names functions bare (``sin``), imported once at the top."""
+
+    def __init__(self):
+        super().__init__({"fully_qualified_modules": False, "standard": "python3"})
+
+
+class _BatchPrinter(NumPyPrinter):
+    """numpy printer with ``numpy.`` prefixes, for arrays of any broadcastable shape."""
+
+    def __init__(self):
+        super().__init__({"fully_qualified_modules": True})
+
+
+def _entries(expr):
+    return [expr[i, j] for i in range(expr.rows) for j in range(expr.cols)]
+
+
+def _is_vector(expr):
+    return expr.cols == 1
+
+
+def _function(spec, flavour, printer):
+    entries = _entries(spec.expr)
+    subexprs, reduced = sp.cse(entries, symbols=sp.numbered_symbols("_c"), order="canonical")
+    argnames = ", ".join(printer.doprint(a) for a in spec.args)
+    lines = [f"def {spec.name}_{flavour}({argnames}):"]
+    lines.append(f'    """{spec.doc}\n\n    Generated from ``{spec.source}``; arguments in this order."""')
+    for sym, sub in subexprs:
+        lines.append(f"    {printer.doprint(sym)} = {printer.doprint(sub)}")
+    rows, cols = spec.expr.shape
+    if flavour == "scalar":
+        if _is_vector(spec.expr):
+            items = ", ".join(printer.doprint(e) for e in reduced)
+            lines.append(f"    return array([{items}])")
+        else:
+            row_strs = []
+            for i in range(rows):
+                items = ", ".join(printer.doprint(reduced[i * cols + j]) for j in range(cols))
+                row_strs.append(f"[{items}]")
+            lines.append("    return array([" + ", ".join(row_strs) + "])")
+    else:
+        shape = f"({rows},)" if _is_vector(spec.expr) else f"({rows}, {cols})"
+        lines.append(
+            f"    out = numpy.empty(numpy.broadcast_shapes({', '.join(f'numpy.shape({printer.doprint(a)})' for a in spec.args)}) + {shape})"
+        )
+        for k, e in enumerate(reduced):
+            i, j = divmod(k, cols)
+            index = f"..., {i}" if _is_vector(spec.expr) else f"..., {i}, {j}"
+            lines.append(f"    out[{index}] = {printer.doprint(e)}")
+        lines.append("    return out")
+    return "\n".join(lines)
+
+
+def render():
+    """The complete text of quadlib/_generated.py."""
+    all_specs = specs()
+    scalar = _ScalarPrinter()
+    batch = _BatchPrinter()
+    bodies = []
+    for spec in all_specs:
+        bodies.append(_function(spec, "scalar", scalar))
+        bodies.append(_function(spec, "batch", batch))
+    math_names = sorted(scalar.module_imports.get("math", ()))
+    names = [f"{s.name}_{f}" for s in all_specs for f in ("scalar", "batch")]
+    header = [
+        "# Generated by `python -m derivations.codegen` from the package derivations",
+        f"# with sympy {sp.__version__}. Do not edit: change derivations/ and regenerate.",
+        '"""Numeric code generated from the symbolic derivations; see derivations/codegen.py."""',
+        "",
+    ]
+    if math_names:
+        header.append(f"from math import {', '.join(math_names)}")
+        header.append("")
+    header += [
+        "import numpy",
+        "from numpy import array",
+        "",
+        "__all__ = [",
+        *[f'    "{n}",' for n in names],
+        "]",
+    ]
+    return "\n".join(header) + "\n\n\n" + "\n\n\n".join(bodies) + "\n"
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m derivations.codegen", description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="fail with a diff if the committed file is stale")
+    parser.add_argument("--output", type=Path, default=TARGET, help="file to write or check")
+    args = parser.parse_args(argv)
+    text = render()
+    if args.check:
+        old = args.output.read_text() if args.output.exists() else ""
+        if old != text:
+            diff = difflib.unified_diff(
+                old.splitlines(keepends=True), text.splitlines(keepends=True),
+                fromfile=f"{args.output} (committed)", tofile=f"{args.output} (regenerated)",
+            )
+            sys.stdout.writelines(diff)
+            print(f"\n{args.output} is stale: run `python -m derivations.codegen`.", file=sys.stderr)
+            return 1
+        print(f"{args.output} is up to date.")
+        return 0
+    args.output.write_text(text)
+    print(f"wrote {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

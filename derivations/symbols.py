@@ -1,0 +1,91 @@
+# The symbols shared by every derivation step, and the map from time functions to state symbols.
+"""Symbols of the model: Tait-Bryan angles as functions of time, state symbols and parameters."""
+
+import sympy as sp
+from sympy.physics.mechanics import dynamicsymbols
+
+__all__ = [
+    "t",
+    "psi",
+    "theta",
+    "phi",
+    "angles",
+    "angle_rates",
+    "angle_accels",
+    "PSI",
+    "THETA",
+    "PHI",
+    "DPSI",
+    "DTHETA",
+    "DPHI",
+    "ATTITUDE_STATE",
+    "to_state_symbols",
+    "m",
+    "g",
+    "I11",
+    "I22",
+    "I33",
+    "L",
+    "kF",
+    "kM",
+    "PARAMS",
+    "trig_collect",
+]
+
+#: Time, the one independent variable.
+t = dynamicsymbols._t
+
+#: Tait-Bryan angles psi (yaw, about e3), theta (pitch, about E2^-2), phi (roll, about E1^-1) [rad].
+psi, theta, phi = dynamicsymbols("psi theta phi", real=True)
+
+angles = sp.Matrix([psi, theta, phi])
+angle_rates = angles.diff(t)
+angle_accels = angle_rates.diff(t)
+
+# Plain symbols for numeric code: the paper's attitude state x of Eq. (33) is
+# (dpsi, dtheta, dphi, psi, theta, phi).
+DPSI, DTHETA, DPHI = sp.symbols("dpsi dtheta dphi", real=True)
+PSI, THETA, PHI = sp.symbols("psi theta phi", real=True)
+DDPSI, DDTHETA, DDPHI = sp.symbols("ddpsi ddtheta ddphi", real=True)
+
+#: Eq. (33), in this order.
+ATTITUDE_STATE = (DPSI, DTHETA, DPHI, PSI, THETA, PHI)
+
+# Parameters of Fig. 3 and Eqs. (24)-(25): mass [kg], gravity [m/s^2], principal moments of
+# inertia [kg m^2], arm length [m], and per-motor thrust [N/rpm^2] and moment [N m/rpm^2]
+# coefficients.
+m, g, I11, I22, I33, L = sp.symbols("m g I11 I22 I33 L", positive=True)
+kF = sp.symbols("kF1:5", positive=True)
+kM = sp.symbols("kM1:5", positive=True)
+
+#: The parameter arguments of every generated function, in this order.
+PARAMS = (m, g, I11, I22, I33, L, *kF, *kM)
+
+_TO_STATE = {
+    **dict(zip(angle_accels, (DDPSI, DDTHETA, DDPHI))),
+    **dict(zip(angle_rates, (DPSI, DTHETA, DPHI))),
+    **dict(zip(angles, (PSI, THETA, PHI))),
+}
+
+
+def to_state_symbols(expr):
+    """Replace psi(t), its derivatives, etc. by the plain symbols used in generated code.
+
+    Second derivatives are replaced before first derivatives, and those before the angles,
+    so that ``Derivative(psi(t), t)`` never turns into ``Derivative(psi, t)``.
+    """
+    # xreplace walks the tree once and matches whole nodes, so the order above is safe.
+    return sp.sympify(expr).xreplace(_TO_STATE)
+
+
+def trig_collect(expr, terms=()):
+    """Simplify a trigonometric polynomial cheaply: expand, collect on ``terms``, trigsimp.
+
+    Collecting on the angle rates first leaves trigsimp small coefficient expressions, which
+    is several times faster than calling it on the expanded sum.
+    """
+    expr = sp.expand(expr)
+    if terms:
+        expr = sp.collect(expr, list(terms), evaluate=False)
+        return sp.Add(*(sp.trigsimp(coeff) * key for key, coeff in expr.items()))
+    return sp.trigsimp(expr)
