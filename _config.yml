@@ -1,0 +1,44 @@
+# Jupyter Book 1.x configuration. The book's root is the repository root.
+title: "Quadcopter dynamics from Arnold's operator"
+author: The quadlib authors
+copyright: "2026"
+only_build_toc_files: true
+exclude_patterns: [_build, .venv, .pytest_cache, .hypothesis, "**.ipynb_checkpoints", README.md, tests, benchmarks, derivations, quadlib]
+
+execute:
+  execute_notebooks: cache
+  raise_on_error: true
+  timeout: 600
+  stderr_output: show
+
+parse:
+  myst_enable_extensions:
+    - amsmath
+    - dollarmath
+    - colon_fence
+    - deflist
+    - substitution
+
+bibtex_bibfiles:
+  - references.bib
+
+html:
+  use_repository_button: false
+  home_page_in_navbar: true
+
+repository:
+  url: ""
+  path_to_book: ""
+
+latex:
+  latex_documents:
+    targetname: book.tex
+
+sphinx:
+  local_extensions:
+    paper_eqno: book/_ext
+  config:
+    math_numfig: false
+    bibtex_reference_style: author_year
+    nb_merge_streams: true
+    suppress_warnings: []

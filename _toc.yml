@@ -1,0 +1,11 @@
+# Table of contents. Chapters are MyST-Markdown notebooks in book/.
+format: jb-book
+root: book/intro
+parts:
+  - caption: Kinematics
+    chapters:
+      - file: book/frames
+      - file: book/angular_velocity
+  - caption: Back matter
+    chapters:
+      - file: book/references
