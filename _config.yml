@@ -37,6 +37,7 @@ latex:
 sphinx:
   local_extensions:
     paper_eqno: book/_ext
+    offline_mathjax: book/_ext
   config:
     math_numfig: false
     bibtex_reference_style: author_year

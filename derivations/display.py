@@ -1,0 +1,50 @@
+# Typesetting helpers for the chapters: the paper's c/s abbreviations and multi-line equations.
+"""LaTeX for displaying derived results compactly; nothing here changes an expression's value."""
+
+import sympy as sp
+from sympy.physics.vector import vlatex
+
+from .symbols import phi, psi, theta
+
+__all__ = ["abbreviate", "latex", "matrix_equation", "vector_equation"]
+
+_NAMES = {psi: r"\psi", theta: r"\theta", phi: r"\phi"}
+
+
+def _short_symbols():
+    out = {}
+    for f, name in _NAMES.items():
+        for fn, letter in ((sp.cos, "c"), (sp.sin, "s")):
+            plain = sp.Symbol(str(f.func))
+            out[fn(f)] = sp.Symbol(f"{letter}{name}")
+            out[fn(plain)] = sp.Symbol(f"{letter}{name}")
+    return out
+
+
+def abbreviate(expr):
+    """Write cos(psi) as c psi, sin(theta) as s theta, ... as the paper does (Eq. 4)."""
+    return sp.sympify(expr).xreplace(_short_symbols())
+
+
+def latex(expr):
+    """vlatex (dots for time derivatives) of the abbreviated expression."""
+    return vlatex(abbreviate(expr))
+
+
+def matrix_equation(lhs, M):
+    """``lhs = M`` as LaTeX, with abbreviated entries."""
+    return f"{lhs} = {latex(sp.Matrix(M))}"
+
+
+def vector_equation(lhs, components, basis):
+    """``lhs = c_1 b_1 + c_2 b_2 + c_3 b_3`` on one line per basis vector (an aligned block)."""
+    rows = []
+    for k, (c, b) in enumerate(zip(components, basis)):
+        c = sp.sympify(c)
+        sign = "+"
+        if k > 0 and c.could_extract_minus_sign():
+            sign, c = "-", -c
+        body = latex(c)
+        term = rf"\left({body}\right) {b}" if isinstance(c, sp.Add) else rf"{body}\, {b}"
+        rows.append(f"{lhs} &= {term}" if k == 0 else f"&{sign} {term}")
+    return r"\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}"
