@@ -45,8 +45,12 @@ def specs():
     """The list of functions to generate, built by calling the derivation steps."""
     from . import angular_velocity as av
     from . import frames
-    from .symbols import ATTITUDE_STATE, PHI, PSI, THETA, angle_rates, phi, psi, theta
+    from .state import model
+    from .symbols import ATTITUDE_STATE, INPUTS, PARAMS, PHI, PSI, STATE, THETA, angle_rates, phi, psi, theta
     from .symbols import to_state_symbols
+
+    M = model()
+    xup = STATE + INPUTS + PARAMS
 
     B = frames.operator_B(PSI, THETA, PHI)
     Omega_t = av.body_rates_from_omega(frames.operator_B(psi, theta, phi), av.inertial_angular_velocity(psi, theta, phi))
@@ -73,6 +77,48 @@ def specs():
             J,
             "The matrix J(theta, phi) with Omega = J (dpsi, dtheta, dphi)^T. Output shape (3, 3).",
             "derivations.angular_velocity.rate_matrix",
+        ),
+        Spec(
+            "state_derivative",
+            xup,
+            M.f,
+            "Right-hand side f(x, u) of the 12-state equation (Eqs. 29, 30, 32). Output shape (12,).",
+            "derivations.state.model().f",
+        ),
+        Spec(
+            "attitude_drift",
+            ATTITUDE_STATE + PARAMS,
+            M.F,
+            "Drift F(x) of the attitude state, Eq. (36). Output shape (6,).",
+            "derivations.state.model().F",
+        ),
+        Spec(
+            "input_matrix",
+            (THETA, PHI) + PARAMS,
+            M.B_G,
+            "Input matrix B_G of Eq. (37) [1/(s^2 rpm^2)]. Output shape (6, 4).",
+            "derivations.state.model().B_G",
+        ),
+        Spec(
+            "state_jacobian",
+            xup,
+            M.A,
+            "A = df/dx of the 12-state equation. Output shape (12, 12).",
+            "derivations.state.model().A",
+        ),
+        Spec(
+            "input_jacobian",
+            xup,
+            M.B,
+            "B = df/du of the 12-state equation. Output shape (12, 4).",
+            "derivations.state.model().B",
+        ),
+        Spec(
+            "hover_input",
+            PARAMS,
+            M.u0,
+            "Motor speeds squared u0 [rpm^2] with zero torque and thrust m g. Output shape (4,).",
+            "derivations.state.hover_input",
         ),
     ]
 

@@ -8,9 +8,18 @@ checked. Each function names its equation number. Where the print is garbled (Eq
 
 import sympy as sp
 
-from .symbols import phi, psi, t, theta
+from .symbols import I11, I22, I33, L, kF, kM, phi, psi, t, theta
 
-__all__ = ["eq4_B", "eq8_10_base_vectors", "eq18_Omega", "eq19_Omega_dot"]
+__all__ = [
+    "eq4_B",
+    "eq8_10_base_vectors",
+    "eq18_Omega",
+    "eq19_Omega_dot",
+    "eq29_T",
+    "eq37_B_G",
+    "eq39_41_rows",
+    "eq37_prefactors",
+]
 
 _c, _s = sp.cos, sp.sin
 
@@ -73,3 +82,48 @@ def eq19_Omega_dot():
             - dth * dph * cph,
         ]
     )
+
+
+def eq29_T(L, F, M):
+    """The body torque on the right of Eq. (29): (L(F4 - F1), L(F2 - F3), M1 - M2 - M3 + M4)."""
+    F1, F2, F3, F4 = F
+    M1, M2, M3, M4 = M
+    return sp.Matrix([L * (F4 - F1), L * (F2 - F3), M1 - M2 - M3 + M4])
+
+
+def eq39_41_rows(theta_, phi_):
+    """The row vectors B_Gpsi^T, B_Gtheta^T, B_Gphi^T of Eqs. (39)-(41) as printed (plain symbols)."""
+    cth, sth, cph, sph = _c(theta_), _s(theta_), _c(phi_), _s(phi_)
+    kF1, kF2, kF3, kF4 = kF
+    kM1, kM2, kM3, kM4 = kM
+    psi_row = [
+        -I22 * cph * cth * kM1,
+        -I33 * L * cth * sph * kF2 + I22 * cph * cth * kM2,
+        I33 * L * cth * sph * kF3 + I22 * cph * cth * kM3,
+        -I22 * cph * cth * kM4,
+    ]
+    theta_row = [
+        -I22 * sph * kM1,
+        I22 * sph * kM2 + I33 * L * cph * kF2,
+        I22 * sph * kM3 - I33 * L * cph * kF3,
+        -I22 * sph * kM4,
+    ]
+    phi_row = [
+        -I22 * I33 * L * sth**2 * kF1 - I11 * I22 * cph * cth * sth * kM1 + I22 * I33 * L * kF1,
+        I11 * I22 * cph * cth * sth * kM2 - I11 * I33 * L * sph * cth * sth * kF2,
+        I11 * I22 * cph * cth * sth * kM3 + I11 * I33 * L * sph * cth * sth * kF3,
+        I22 * I33 * L * sth**2 * kF4 - I11 * I22 * cph * cth * sth * kM4 - I22 * I33 * L * kF4,
+    ]
+    return [sp.Matrix([psi_row]), sp.Matrix([theta_row]), sp.Matrix([phi_row])]
+
+
+def eq37_prefactors(theta_):
+    """The scalar factors in front of each row of Eq. (37) as printed."""
+    sth = _s(theta_)
+    return [1 / (I22 * I33 * (sth**2 - 1)), 1 / (I33 * I22), 1 / (I11 * I22 * I33 * (sth**2 - 1))]
+
+
+def eq37_B_G(theta_, phi_):
+    """B_G of Eq. (37) as printed: prefactor times the rows of Eqs. (39)-(41), then three zero rows."""
+    rows = [k * row for k, row in zip(eq37_prefactors(theta_), eq39_41_rows(theta_, phi_))]
+    return sp.Matrix.vstack(*rows, sp.zeros(3, 4))

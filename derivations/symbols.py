@@ -19,6 +19,13 @@ __all__ = [
     "DTHETA",
     "DPHI",
     "ATTITUDE_STATE",
+    "STATE",
+    "INPUTS",
+    "r1",
+    "r2",
+    "r3",
+    "position",
+    "u",
     "to_state_symbols",
     "m",
     "g",
@@ -51,6 +58,20 @@ DDPSI, DDTHETA, DDPHI = sp.symbols("ddpsi ddtheta ddphi", real=True)
 #: Eq. (33), in this order.
 ATTITUDE_STATE = (DPSI, DTHETA, DPHI, PSI, THETA, PHI)
 
+#: Position of the centre of mass in the stationary frame [m], as functions of time.
+r1, r2, r3 = dynamicsymbols("r1 r2 r3", real=True)
+position = sp.Matrix([r1, r2, r3])
+R1, R2, R3 = sp.symbols("r1 r2 r3", real=True)
+DR1, DR2, DR3 = sp.symbols("dr1 dr2 dr3", real=True)
+DDR1, DDR2, DDR3 = sp.symbols("ddr1 ddr2 ddr3", real=True)
+
+#: The 12-state of the book: Eq. (33) followed by position [m] and velocity [m/s].
+STATE = ATTITUDE_STATE + (R1, R2, R3, DR1, DR2, DR3)
+
+#: Eq. (35): the squared motor speeds u_i = omega_Mi^2 [rpm^2].
+u = sp.symbols("u1:5", nonnegative=True)
+INPUTS = u
+
 # Parameters of Fig. 3 and Eqs. (24)-(25): mass [kg], gravity [m/s^2], principal moments of
 # inertia [kg m^2], arm length [m], and per-motor thrust [N/rpm^2] and moment [N m/rpm^2]
 # coefficients.
@@ -65,6 +86,9 @@ _TO_STATE = {
     **dict(zip(angle_accels, (DDPSI, DDTHETA, DDPHI))),
     **dict(zip(angle_rates, (DPSI, DTHETA, DPHI))),
     **dict(zip(angles, (PSI, THETA, PHI))),
+    **dict(zip(position.diff(t, 2), (DDR1, DDR2, DDR3))),
+    **dict(zip(position.diff(t), (DR1, DR2, DR3))),
+    **dict(zip(position, (R1, R2, R3))),
 }
 
 

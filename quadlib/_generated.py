@@ -2,7 +2,7 @@
 # with sympy 1.14.0. Do not edit: change derivations/ and regenerate.
 """Numeric code generated from the symbolic derivations; see derivations/codegen.py."""
 
-from math import cos, sin
+from math import cos, sin, tan
 
 import numpy
 from numpy import array
@@ -14,6 +14,18 @@ __all__ = [
     "body_rates_batch",
     "rate_matrix_scalar",
     "rate_matrix_batch",
+    "state_derivative_scalar",
+    "state_derivative_batch",
+    "attitude_drift_scalar",
+    "attitude_drift_batch",
+    "input_matrix_scalar",
+    "input_matrix_batch",
+    "state_jacobian_scalar",
+    "state_jacobian_batch",
+    "input_jacobian_scalar",
+    "input_jacobian_batch",
+    "hover_input_scalar",
+    "hover_input_batch",
 ]
 
 
@@ -110,4 +122,688 @@ def rate_matrix_batch(theta, phi):
     out[..., 2, 0] = _c1*_c2
     out[..., 2, 1] = -_c0
     out[..., 2, 2] = 0
+    return out
+
+
+def state_derivative_scalar(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3, u1, u2, u3, u4, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+    """Right-hand side f(x, u) of the 12-state equation (Eqs. 29, 30, 32). Output shape (12,).
+
+    Generated from ``derivations.state.model().f``; arguments in this order."""
+    _c0 = sin(phi)
+    _c1 = cos(theta)
+    _c2 = 1/_c1
+    _c3 = _c0*dtheta
+    _c4 = sin(theta)
+    _c5 = _c4*dpsi
+    _c6 = cos(phi)
+    _c7 = _c1*dpsi
+    _c8 = _c6*_c7
+    _c9 = kF3*u3
+    _c10 = -_c5 + dphi
+    _c11 = -_c3 + _c8
+    _c12 = _c3*_c5 + _c3*dphi - _c8*dphi + (-I11*_c10*_c11 + I33*_c10*_c11 - L*_c9 + L*kF2*u2)/I22
+    _c13 = _c0*_c12*_c2
+    _c14 = _c6*dtheta
+    _c15 = _c0*_c7
+    _c16 = _c14 + _c15
+    _c17 = _c10*_c16
+    _c18 = _c14*_c5 + _c14*dphi + _c15*dphi + (I11*_c17 - I22*_c17 + kM1*u1 - kM2*u2 - kM3*u3 + kM4*u4)/I33
+    _c19 = _c18*_c2*_c6
+    _c20 = kF4*u4
+    _c21 = kF1*u1
+    _c22 = _c11*_c16
+    _c23 = sin(psi)
+    _c24 = cos(psi)
+    _c25 = 1/m
+    _c26 = _c20 + _c21 + _c9 + kF2*u2
+    _c27 = _c25*_c26
+    return array([_c13 + _c19, -_c0*_c18 + _c12*_c6, _c13*_c4 + _c19*_c4 + _c7*dtheta + (I22*_c22 - I33*_c22 + L*_c20 - L*_c21)/I11, dpsi, dtheta, dphi, dr1, dr2, dr3, _c27*(_c0*_c23 + _c24*_c4*_c6), _c27*(-_c0*_c24 + _c23*_c4*_c6), _c1*_c25*_c26*_c6 - g])
+
+
+def state_derivative_batch(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3, u1, u2, u3, u4, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+    """Right-hand side f(x, u) of the 12-state equation (Eqs. 29, 30, 32). Output shape (12,).
+
+    Generated from ``derivations.state.model().f``; arguments in this order."""
+    _c0 = numpy.sin(phi)
+    _c1 = numpy.cos(theta)
+    _c2 = _c1**(-1.0)
+    _c3 = _c0*dtheta
+    _c4 = numpy.sin(theta)
+    _c5 = _c4*dpsi
+    _c6 = numpy.cos(phi)
+    _c7 = _c1*dpsi
+    _c8 = _c6*_c7
+    _c9 = kF3*u3
+    _c10 = -_c5 + dphi
+    _c11 = -_c3 + _c8
+    _c12 = _c3*_c5 + _c3*dphi - _c8*dphi + (-I11*_c10*_c11 + I33*_c10*_c11 - L*_c9 + L*kF2*u2)/I22
+    _c13 = _c0*_c12*_c2
+    _c14 = _c6*dtheta
+    _c15 = _c0*_c7
+    _c16 = _c14 + _c15
+    _c17 = _c10*_c16
+    _c18 = _c14*_c5 + _c14*dphi + _c15*dphi + (I11*_c17 - I22*_c17 + kM1*u1 - kM2*u2 - kM3*u3 + kM4*u4)/I33
+    _c19 = _c18*_c2*_c6
+    _c20 = kF4*u4
+    _c21 = kF1*u1
+    _c22 = _c11*_c16
+    _c23 = numpy.sin(psi)
+    _c24 = numpy.cos(psi)
+    _c25 = m**(-1.0)
+    _c26 = _c20 + _c21 + _c9 + kF2*u2
+    _c27 = _c25*_c26
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(psi), numpy.shape(theta), numpy.shape(phi), numpy.shape(r1), numpy.shape(r2), numpy.shape(r3), numpy.shape(dr1), numpy.shape(dr2), numpy.shape(dr3), numpy.shape(u1), numpy.shape(u2), numpy.shape(u3), numpy.shape(u4), numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (12,))
+    out[..., 0] = _c13 + _c19
+    out[..., 1] = -_c0*_c18 + _c12*_c6
+    out[..., 2] = _c13*_c4 + _c19*_c4 + _c7*dtheta + (I22*_c22 - I33*_c22 + L*_c20 - L*_c21)/I11
+    out[..., 3] = dpsi
+    out[..., 4] = dtheta
+    out[..., 5] = dphi
+    out[..., 6] = dr1
+    out[..., 7] = dr2
+    out[..., 8] = dr3
+    out[..., 9] = _c27*(_c0*_c23 + _c24*_c4*_c6)
+    out[..., 10] = _c27*(-_c0*_c24 + _c23*_c4*_c6)
+    out[..., 11] = _c1*_c25*_c26*_c6 - g
+    return out
+
+
+def attitude_drift_scalar(dpsi, dtheta, dphi, psi, theta, phi, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+    """Drift F(x) of the attitude state, Eq. (36). Output shape (6,).
+
+    Generated from ``derivations.state.model().F``; arguments in this order."""
+    _c0 = cos(phi)
+    _c1 = cos(theta)
+    _c2 = 1/_c1
+    _c3 = _c0*dtheta
+    _c4 = sin(phi)
+    _c5 = _c1*dpsi
+    _c6 = _c4*_c5
+    _c7 = sin(theta)
+    _c8 = _c7*dpsi
+    _c9 = -_c8 + dphi
+    _c10 = _c3 + _c6
+    _c11 = _c10*_c9
+    _c12 = _c3*_c8 + _c3*dphi + _c6*dphi + (I11*_c11 - I22*_c11)/I33
+    _c13 = _c0*_c12*_c2
+    _c14 = _c4*dtheta
+    _c15 = _c0*_c5
+    _c16 = -_c14 + _c15
+    _c17 = _c14*_c8 + _c14*dphi - _c15*dphi + (-I11*_c16*_c9 + I33*_c16*_c9)/I22
+    _c18 = _c17*_c2*_c4
+    _c19 = _c10*_c16
+    return array([_c13 + _c18, _c0*_c17 - _c12*_c4, _c13*_c7 + _c18*_c7 + _c5*dtheta + (I22*_c19 - I33*_c19)/I11, dpsi, dtheta, dphi])
+
+
+def attitude_drift_batch(dpsi, dtheta, dphi, psi, theta, phi, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+    """Drift F(x) of the attitude state, Eq. (36). Output shape (6,).
+
+    Generated from ``derivations.state.model().F``; arguments in this order."""
+    _c0 = numpy.cos(phi)
+    _c1 = numpy.cos(theta)
+    _c2 = _c1**(-1.0)
+    _c3 = _c0*dtheta
+    _c4 = numpy.sin(phi)
+    _c5 = _c1*dpsi
+    _c6 = _c4*_c5
+    _c7 = numpy.sin(theta)
+    _c8 = _c7*dpsi
+    _c9 = -_c8 + dphi
+    _c10 = _c3 + _c6
+    _c11 = _c10*_c9
+    _c12 = _c3*_c8 + _c3*dphi + _c6*dphi + (I11*_c11 - I22*_c11)/I33
+    _c13 = _c0*_c12*_c2
+    _c14 = _c4*dtheta
+    _c15 = _c0*_c5
+    _c16 = -_c14 + _c15
+    _c17 = _c14*_c8 + _c14*dphi - _c15*dphi + (-I11*_c16*_c9 + I33*_c16*_c9)/I22
+    _c18 = _c17*_c2*_c4
+    _c19 = _c10*_c16
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(psi), numpy.shape(theta), numpy.shape(phi), numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (6,))
+    out[..., 0] = _c13 + _c18
+    out[..., 1] = _c0*_c17 - _c12*_c4
+    out[..., 2] = _c13*_c7 + _c18*_c7 + _c5*dtheta + (I22*_c19 - I33*_c19)/I11
+    out[..., 3] = dpsi
+    out[..., 4] = dtheta
+    out[..., 5] = dphi
+    return out
+
+
+def input_matrix_scalar(theta, phi, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+    """Input matrix B_G of Eq. (37) [1/(s^2 rpm^2)]. Output shape (6, 4).
+
+    Generated from ``derivations.state.model().B_G``; arguments in this order."""
+    _c0 = cos(phi)
+    _c1 = 1/I33
+    _c2 = _c1/cos(theta)
+    _c3 = _c0*_c2
+    _c4 = I22*_c0
+    _c5 = sin(phi)
+    _c6 = I33*L*_c5*kF2 - _c4*kM2
+    _c7 = 1/I22
+    _c8 = _c2*_c7
+    _c9 = L*kF3
+    _c10 = I33*_c5*_c9 + _c4*kM3
+    _c11 = _c1*_c5
+    _c12 = _c0*_c7
+    _c13 = L/I11
+    _c14 = _c1*tan(theta)
+    _c15 = _c0*_c14
+    _c16 = _c14*_c7
+    return array([[_c3*kM1, _c6*_c8, -_c10*_c8, _c3*kM4], [-_c11*kM1, L*_c12*kF2 + _c11*kM2, _c11*kM3 - _c12*_c9, -_c11*kM4], [-_c13*kF1 + _c15*kM1, _c16*_c6, -_c10*_c16, _c13*kF4 + _c15*kM4], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]])
+
+
+def input_matrix_batch(theta, phi, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+    """Input matrix B_G of Eq. (37) [1/(s^2 rpm^2)]. Output shape (6, 4).
+
+    Generated from ``derivations.state.model().B_G``; arguments in this order."""
+    _c0 = numpy.cos(phi)
+    _c1 = I33**(-1.0)
+    _c2 = _c1/numpy.cos(theta)
+    _c3 = _c0*_c2
+    _c4 = I22*_c0
+    _c5 = numpy.sin(phi)
+    _c6 = I33*L*_c5*kF2 - _c4*kM2
+    _c7 = I22**(-1.0)
+    _c8 = _c2*_c7
+    _c9 = L*kF3
+    _c10 = I33*_c5*_c9 + _c4*kM3
+    _c11 = _c1*_c5
+    _c12 = _c0*_c7
+    _c13 = L/I11
+    _c14 = _c1*numpy.tan(theta)
+    _c15 = _c0*_c14
+    _c16 = _c14*_c7
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(theta), numpy.shape(phi), numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (6, 4))
+    out[..., 0, 0] = _c3*kM1
+    out[..., 0, 1] = _c6*_c8
+    out[..., 0, 2] = -_c10*_c8
+    out[..., 0, 3] = _c3*kM4
+    out[..., 1, 0] = -_c11*kM1
+    out[..., 1, 1] = L*_c12*kF2 + _c11*kM2
+    out[..., 1, 2] = _c11*kM3 - _c12*_c9
+    out[..., 1, 3] = -_c11*kM4
+    out[..., 2, 0] = -_c13*kF1 + _c15*kM1
+    out[..., 2, 1] = _c16*_c6
+    out[..., 2, 2] = -_c10*_c16
+    out[..., 2, 3] = _c13*kF4 + _c15*kM4
+    out[..., 3, 0] = 0
+    out[..., 3, 1] = 0
+    out[..., 3, 2] = 0
+    out[..., 3, 3] = 0
+    out[..., 4, 0] = 0
+    out[..., 4, 1] = 0
+    out[..., 4, 2] = 0
+    out[..., 4, 3] = 0
+    out[..., 5, 0] = 0
+    out[..., 5, 1] = 0
+    out[..., 5, 2] = 0
+    out[..., 5, 3] = 0
+    return out
+
+
+def state_jacobian_scalar(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3, u1, u2, u3, u4, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+    """A = df/dx of the 12-state equation. Output shape (12, 12).
+
+    Generated from ``derivations.state.model().A``; arguments in this order."""
+    _c0 = cos(theta)
+    _c1 = sin(phi)
+    _c2 = _c1*dphi
+    _c3 = sin(theta)
+    _c4 = cos(phi)
+    _c5 = _c4*dtheta
+    _c6 = 1/I33
+    _c7 = _c3*dpsi
+    _c8 = -_c7 + dphi
+    _c9 = _c1*_c8
+    _c10 = I11*_c9
+    _c11 = _c0*dpsi
+    _c12 = _c1*_c11 + _c5
+    _c13 = I22*_c12
+    _c14 = I11*_c12
+    _c15 = _c0*_c2 + _c3*_c5 + _c6*(-I22*_c0*_c9 + _c0*_c10 + _c13*_c3 - _c14*_c3)
+    _c16 = 1/_c0
+    _c17 = _c16*_c4
+    _c18 = _c15*_c17
+    _c19 = _c1*dtheta
+    _c20 = _c4*dphi
+    _c21 = 1/I22
+    _c22 = _c4*_c8
+    _c23 = I11*_c22
+    _c24 = _c11*_c4
+    _c25 = -_c19 + _c24
+    _c26 = I33*_c25
+    _c27 = -_c0*_c20 + _c19*_c3 + _c21*(I11*_c25*_c3 + I33*_c0*_c4*_c8 - _c0*_c23 - _c26*_c3)
+    _c28 = _c1*_c16
+    _c29 = _c27*_c28
+    _c30 = _c1*_c7
+    _c31 = _c2 + _c21*(-I33*_c9 + _c10) + _c30
+    _c32 = _c28*_c31
+    _c33 = _c4*_c7
+    _c34 = _c20 + _c33 + _c6*(-I22*_c22 + _c23)
+    _c35 = _c17*_c34
+    _c36 = _c12 + _c6*(-_c13 + _c14)
+    _c37 = _c17*_c36
+    _c38 = I11*_c25
+    _c39 = _c19 + _c21*(I33*_c25 - _c38) - _c24
+    _c40 = _c28*_c39
+    _c41 = _c19*dphi
+    _c42 = _c19*_c7
+    _c43 = _c11*_c20
+    _c44 = kF3*u3
+    _c45 = _c38*_c8
+    _c46 = _c21*(I33*_c25*_c8 - L*_c44 + L*kF2*u2 - _c45) + _c41 + _c42 - _c43
+    _c47 = _c1*_c46
+    _c48 = _c0**(-2)
+    _c49 = _c3*_c48
+    _c50 = _c11*_c2 + _c5*_c7 + _c5*dphi
+    _c51 = _c50 + _c6*(-_c13*_c8 + _c14*_c8 + kM1*u1 - kM2*u2 - kM3*u3 + kM4*u4)
+    _c52 = _c4*_c51
+    _c53 = _c11*_c5 - _c2*_c7 + _c6*(I22*_c0*_c12*dpsi + I22*_c1*_c3*_c8*dpsi - _c10*_c7 - _c11*_c14)
+    _c54 = _c17*_c53
+    _c55 = _c11*_c19 + _c20*_c7 + _c21*(-I33*_c22*_c7 - _c11*_c26 + _c11*_c38 + _c23*_c7)
+    _c56 = _c28*_c55
+    _c57 = -_c12
+    _c58 = _c21*(-I11*_c57*_c8 + I33*_c57*_c8) + _c50
+    _c59 = _c28*_c58
+    _c60 = I22*_c25
+    _c61 = -_c41 - _c42 + _c43 + _c6*(_c45 - _c60*_c8)
+    _c62 = _c17*_c61
+    _c63 = _c17*_c46
+    _c64 = _c28*_c51
+    _c65 = _c47 + _c52
+    _c66 = 1/I11
+    _c67 = _c0*_c4
+    _c68 = _c0*_c1
+    _c69 = I33*_c12
+    _c70 = _c3**2*_c48
+    _c71 = _c25**2
+    _c72 = cos(psi)
+    _c73 = _c1*_c72
+    _c74 = sin(psi)
+    _c75 = _c4*_c74
+    _c76 = (_c44 + kF1*u1 + kF2*u2 + kF4*u4)/m
+    _c77 = _c4*_c72
+    _c78 = _c0*_c76
+    _c79 = _c1*_c74
+    return array([[_c18 + _c29, _c32 + _c35, _c37 + _c40, 0, _c47*_c49 + _c49*_c52 + _c54 + _c56, _c59 + _c62 + _c63 - _c64, 0, 0, 0, 0, 0, 0], [-_c1*_c15 + _c27*_c4, -_c1*_c34 + _c31*_c4, -_c1*_c36 + _c39*_c4, 0, -_c1*_c53 + _c4*_c55, -_c1*_c61 + _c4*_c58 - _c65, 0, 0, 0, 0, 0, 0], [_c0*dtheta + _c18*_c3 + _c29*_c3 + _c66*(_c13*_c67 - _c26*_c68 + _c60*_c68 - _c67*_c69), _c11 + _c3*_c32 + _c3*_c35 + _c66*(I22*_c25*_c4 + I33*_c1*_c12 - _c1*_c13 - _c26*_c4), _c3*_c37 + _c3*_c40, 0, _c3*_c54 + _c3*_c56 + _c47*_c70 + _c52*_c70 + _c65 + _c66*(I33*_c1*_c25*_c3*dpsi + I33*_c12*_c3*_c4*dpsi - _c13*_c33 - _c30*_c60) - _c7*dtheta, _c3*_c59 + _c3*_c62 + _c3*_c63 - _c3*_c64 + _c66*(I22*_c71 - I33*_c71 + _c13*_c57 - _c57*_c69), 0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1], [0, 0, 0, _c76*(-_c3*_c75 + _c73), _c77*_c78, _c76*(-_c3*_c73 + _c4*_c74), 0, 0, 0, 0, 0, 0], [0, 0, 0, _c76*(_c3*_c77 + _c79), _c75*_c78, _c76*(-_c3*_c79 - _c77), 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, -_c3*_c4*_c76, -_c68*_c76, 0, 0, 0, 0, 0, 0]])
+
+
+def state_jacobian_batch(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3, u1, u2, u3, u4, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+    """A = df/dx of the 12-state equation. Output shape (12, 12).
+
+    Generated from ``derivations.state.model().A``; arguments in this order."""
+    _c0 = numpy.cos(theta)
+    _c1 = numpy.sin(phi)
+    _c2 = _c1*dphi
+    _c3 = numpy.sin(theta)
+    _c4 = numpy.cos(phi)
+    _c5 = _c4*dtheta
+    _c6 = I33**(-1.0)
+    _c7 = _c3*dpsi
+    _c8 = -_c7 + dphi
+    _c9 = _c1*_c8
+    _c10 = I11*_c9
+    _c11 = _c0*dpsi
+    _c12 = _c1*_c11 + _c5
+    _c13 = I22*_c12
+    _c14 = I11*_c12
+    _c15 = _c0*_c2 + _c3*_c5 + _c6*(-I22*_c0*_c9 + _c0*_c10 + _c13*_c3 - _c14*_c3)
+    _c16 = _c0**(-1.0)
+    _c17 = _c16*_c4
+    _c18 = _c15*_c17
+    _c19 = _c1*dtheta
+    _c20 = _c4*dphi
+    _c21 = I22**(-1.0)
+    _c22 = _c4*_c8
+    _c23 = I11*_c22
+    _c24 = _c11*_c4
+    _c25 = -_c19 + _c24
+    _c26 = I33*_c25
+    _c27 = -_c0*_c20 + _c19*_c3 + _c21*(I11*_c25*_c3 + I33*_c0*_c4*_c8 - _c0*_c23 - _c26*_c3)
+    _c28 = _c1*_c16
+    _c29 = _c27*_c28
+    _c30 = _c1*_c7
+    _c31 = _c2 + _c21*(-I33*_c9 + _c10) + _c30
+    _c32 = _c28*_c31
+    _c33 = _c4*_c7
+    _c34 = _c20 + _c33 + _c6*(-I22*_c22 + _c23)
+    _c35 = _c17*_c34
+    _c36 = _c12 + _c6*(-_c13 + _c14)
+    _c37 = _c17*_c36
+    _c38 = I11*_c25
+    _c39 = _c19 + _c21*(I33*_c25 - _c38) - _c24
+    _c40 = _c28*_c39
+    _c41 = _c19*dphi
+    _c42 = _c19*_c7
+    _c43 = _c11*_c20
+    _c44 = kF3*u3
+    _c45 = _c38*_c8
+    _c46 = _c21*(I33*_c25*_c8 - L*_c44 + L*kF2*u2 - _c45) + _c41 + _c42 - _c43
+    _c47 = _c1*_c46
+    _c48 = _c0**(-2.0)
+    _c49 = _c3*_c48
+    _c50 = _c11*_c2 + _c5*_c7 + _c5*dphi
+    _c51 = _c50 + _c6*(-_c13*_c8 + _c14*_c8 + kM1*u1 - kM2*u2 - kM3*u3 + kM4*u4)
+    _c52 = _c4*_c51
+    _c53 = _c11*_c5 - _c2*_c7 + _c6*(I22*_c0*_c12*dpsi + I22*_c1*_c3*_c8*dpsi - _c10*_c7 - _c11*_c14)
+    _c54 = _c17*_c53
+    _c55 = _c11*_c19 + _c20*_c7 + _c21*(-I33*_c22*_c7 - _c11*_c26 + _c11*_c38 + _c23*_c7)
+    _c56 = _c28*_c55
+    _c57 = -_c12
+    _c58 = _c21*(-I11*_c57*_c8 + I33*_c57*_c8) + _c50
+    _c59 = _c28*_c58
+    _c60 = I22*_c25
+    _c61 = -_c41 - _c42 + _c43 + _c6*(_c45 - _c60*_c8)
+    _c62 = _c17*_c61
+    _c63 = _c17*_c46
+    _c64 = _c28*_c51
+    _c65 = _c47 + _c52
+    _c66 = I11**(-1.0)
+    _c67 = _c0*_c4
+    _c68 = _c0*_c1
+    _c69 = I33*_c12
+    _c70 = _c3**2*_c48
+    _c71 = _c25**2
+    _c72 = numpy.cos(psi)
+    _c73 = _c1*_c72
+    _c74 = numpy.sin(psi)
+    _c75 = _c4*_c74
+    _c76 = (_c44 + kF1*u1 + kF2*u2 + kF4*u4)/m
+    _c77 = _c4*_c72
+    _c78 = _c0*_c76
+    _c79 = _c1*_c74
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(psi), numpy.shape(theta), numpy.shape(phi), numpy.shape(r1), numpy.shape(r2), numpy.shape(r3), numpy.shape(dr1), numpy.shape(dr2), numpy.shape(dr3), numpy.shape(u1), numpy.shape(u2), numpy.shape(u3), numpy.shape(u4), numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (12, 12))
+    out[..., 0, 0] = _c18 + _c29
+    out[..., 0, 1] = _c32 + _c35
+    out[..., 0, 2] = _c37 + _c40
+    out[..., 0, 3] = 0
+    out[..., 0, 4] = _c47*_c49 + _c49*_c52 + _c54 + _c56
+    out[..., 0, 5] = _c59 + _c62 + _c63 - _c64
+    out[..., 0, 6] = 0
+    out[..., 0, 7] = 0
+    out[..., 0, 8] = 0
+    out[..., 0, 9] = 0
+    out[..., 0, 10] = 0
+    out[..., 0, 11] = 0
+    out[..., 1, 0] = -_c1*_c15 + _c27*_c4
+    out[..., 1, 1] = -_c1*_c34 + _c31*_c4
+    out[..., 1, 2] = -_c1*_c36 + _c39*_c4
+    out[..., 1, 3] = 0
+    out[..., 1, 4] = -_c1*_c53 + _c4*_c55
+    out[..., 1, 5] = -_c1*_c61 + _c4*_c58 - _c65
+    out[..., 1, 6] = 0
+    out[..., 1, 7] = 0
+    out[..., 1, 8] = 0
+    out[..., 1, 9] = 0
+    out[..., 1, 10] = 0
+    out[..., 1, 11] = 0
+    out[..., 2, 0] = _c0*dtheta + _c18*_c3 + _c29*_c3 + _c66*(_c13*_c67 - _c26*_c68 + _c60*_c68 - _c67*_c69)
+    out[..., 2, 1] = _c11 + _c3*_c32 + _c3*_c35 + _c66*(I22*_c25*_c4 + I33*_c1*_c12 - _c1*_c13 - _c26*_c4)
+    out[..., 2, 2] = _c3*_c37 + _c3*_c40
+    out[..., 2, 3] = 0
+    out[..., 2, 4] = _c3*_c54 + _c3*_c56 + _c47*_c70 + _c52*_c70 + _c65 + _c66*(I33*_c1*_c25*_c3*dpsi + I33*_c12*_c3*_c4*dpsi - _c13*_c33 - _c30*_c60) - _c7*dtheta
+    out[..., 2, 5] = _c3*_c59 + _c3*_c62 + _c3*_c63 - _c3*_c64 + _c66*(I22*_c71 - I33*_c71 + _c13*_c57 - _c57*_c69)
+    out[..., 2, 6] = 0
+    out[..., 2, 7] = 0
+    out[..., 2, 8] = 0
+    out[..., 2, 9] = 0
+    out[..., 2, 10] = 0
+    out[..., 2, 11] = 0
+    out[..., 3, 0] = 1
+    out[..., 3, 1] = 0
+    out[..., 3, 2] = 0
+    out[..., 3, 3] = 0
+    out[..., 3, 4] = 0
+    out[..., 3, 5] = 0
+    out[..., 3, 6] = 0
+    out[..., 3, 7] = 0
+    out[..., 3, 8] = 0
+    out[..., 3, 9] = 0
+    out[..., 3, 10] = 0
+    out[..., 3, 11] = 0
+    out[..., 4, 0] = 0
+    out[..., 4, 1] = 1
+    out[..., 4, 2] = 0
+    out[..., 4, 3] = 0
+    out[..., 4, 4] = 0
+    out[..., 4, 5] = 0
+    out[..., 4, 6] = 0
+    out[..., 4, 7] = 0
+    out[..., 4, 8] = 0
+    out[..., 4, 9] = 0
+    out[..., 4, 10] = 0
+    out[..., 4, 11] = 0
+    out[..., 5, 0] = 0
+    out[..., 5, 1] = 0
+    out[..., 5, 2] = 1
+    out[..., 5, 3] = 0
+    out[..., 5, 4] = 0
+    out[..., 5, 5] = 0
+    out[..., 5, 6] = 0
+    out[..., 5, 7] = 0
+    out[..., 5, 8] = 0
+    out[..., 5, 9] = 0
+    out[..., 5, 10] = 0
+    out[..., 5, 11] = 0
+    out[..., 6, 0] = 0
+    out[..., 6, 1] = 0
+    out[..., 6, 2] = 0
+    out[..., 6, 3] = 0
+    out[..., 6, 4] = 0
+    out[..., 6, 5] = 0
+    out[..., 6, 6] = 0
+    out[..., 6, 7] = 0
+    out[..., 6, 8] = 0
+    out[..., 6, 9] = 1
+    out[..., 6, 10] = 0
+    out[..., 6, 11] = 0
+    out[..., 7, 0] = 0
+    out[..., 7, 1] = 0
+    out[..., 7, 2] = 0
+    out[..., 7, 3] = 0
+    out[..., 7, 4] = 0
+    out[..., 7, 5] = 0
+    out[..., 7, 6] = 0
+    out[..., 7, 7] = 0
+    out[..., 7, 8] = 0
+    out[..., 7, 9] = 0
+    out[..., 7, 10] = 1
+    out[..., 7, 11] = 0
+    out[..., 8, 0] = 0
+    out[..., 8, 1] = 0
+    out[..., 8, 2] = 0
+    out[..., 8, 3] = 0
+    out[..., 8, 4] = 0
+    out[..., 8, 5] = 0
+    out[..., 8, 6] = 0
+    out[..., 8, 7] = 0
+    out[..., 8, 8] = 0
+    out[..., 8, 9] = 0
+    out[..., 8, 10] = 0
+    out[..., 8, 11] = 1
+    out[..., 9, 0] = 0
+    out[..., 9, 1] = 0
+    out[..., 9, 2] = 0
+    out[..., 9, 3] = _c76*(-_c3*_c75 + _c73)
+    out[..., 9, 4] = _c77*_c78
+    out[..., 9, 5] = _c76*(-_c3*_c73 + _c4*_c74)
+    out[..., 9, 6] = 0
+    out[..., 9, 7] = 0
+    out[..., 9, 8] = 0
+    out[..., 9, 9] = 0
+    out[..., 9, 10] = 0
+    out[..., 9, 11] = 0
+    out[..., 10, 0] = 0
+    out[..., 10, 1] = 0
+    out[..., 10, 2] = 0
+    out[..., 10, 3] = _c76*(_c3*_c77 + _c79)
+    out[..., 10, 4] = _c75*_c78
+    out[..., 10, 5] = _c76*(-_c3*_c79 - _c77)
+    out[..., 10, 6] = 0
+    out[..., 10, 7] = 0
+    out[..., 10, 8] = 0
+    out[..., 10, 9] = 0
+    out[..., 10, 10] = 0
+    out[..., 10, 11] = 0
+    out[..., 11, 0] = 0
+    out[..., 11, 1] = 0
+    out[..., 11, 2] = 0
+    out[..., 11, 3] = 0
+    out[..., 11, 4] = -_c3*_c4*_c76
+    out[..., 11, 5] = -_c68*_c76
+    out[..., 11, 6] = 0
+    out[..., 11, 7] = 0
+    out[..., 11, 8] = 0
+    out[..., 11, 9] = 0
+    out[..., 11, 10] = 0
+    out[..., 11, 11] = 0
+    return out
+
+
+def input_jacobian_scalar(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3, u1, u2, u3, u4, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+    """B = df/du of the 12-state equation. Output shape (12, 4).
+
+    Generated from ``derivations.state.model().B``; arguments in this order."""
+    _c0 = cos(phi)
+    _c1 = 1/I33
+    _c2 = cos(theta)
+    _c3 = 1/_c2
+    _c4 = _c1*_c3
+    _c5 = _c0*_c4
+    _c6 = sin(phi)
+    _c7 = 1/I22
+    _c8 = L*_c7
+    _c9 = _c3*_c6*_c8*kF3
+    _c10 = _c1*_c6
+    _c11 = _c0*kF2
+    _c12 = _c0*kF3
+    _c13 = L/I11
+    _c14 = sin(theta)
+    _c15 = _c0*_c14
+    _c16 = _c15*_c4
+    _c17 = 1/m
+    _c18 = sin(psi)
+    _c19 = cos(psi)
+    _c20 = _c17*(_c15*_c19 + _c18*_c6)
+    _c21 = _c17*(_c0*_c14*_c18 - _c19*_c6)
+    _c22 = _c17*_c2
+    _c23 = _c0*_c22
+    return array([[_c5*kM1, L*_c3*_c6*_c7*kF2 - _c5*kM2, -_c5*kM3 - _c9, _c5*kM4], [-_c10*kM1, _c10*kM2 + _c11*_c8, _c10*kM3 - _c12*_c8, -_c10*kM4], [-_c13*kF1 + _c16*kM1, L*_c14*_c3*_c6*_c7*kF2 - _c16*kM2, -_c14*_c9 - _c16*kM3, _c13*kF4 + _c16*kM4], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0], [_c20*kF1, _c20*kF2, _c20*kF3, _c20*kF4], [_c21*kF1, _c21*kF2, _c21*kF3, _c21*kF4], [_c23*kF1, _c11*_c22, _c12*_c22, _c23*kF4]])
+
+
+def input_jacobian_batch(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3, u1, u2, u3, u4, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+    """B = df/du of the 12-state equation. Output shape (12, 4).
+
+    Generated from ``derivations.state.model().B``; arguments in this order."""
+    _c0 = numpy.cos(phi)
+    _c1 = I33**(-1.0)
+    _c2 = numpy.cos(theta)
+    _c3 = _c2**(-1.0)
+    _c4 = _c1*_c3
+    _c5 = _c0*_c4
+    _c6 = numpy.sin(phi)
+    _c7 = I22**(-1.0)
+    _c8 = L*_c7
+    _c9 = _c3*_c6*_c8*kF3
+    _c10 = _c1*_c6
+    _c11 = _c0*kF2
+    _c12 = _c0*kF3
+    _c13 = L/I11
+    _c14 = numpy.sin(theta)
+    _c15 = _c0*_c14
+    _c16 = _c15*_c4
+    _c17 = m**(-1.0)
+    _c18 = numpy.sin(psi)
+    _c19 = numpy.cos(psi)
+    _c20 = _c17*(_c15*_c19 + _c18*_c6)
+    _c21 = _c17*(_c0*_c14*_c18 - _c19*_c6)
+    _c22 = _c17*_c2
+    _c23 = _c0*_c22
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(psi), numpy.shape(theta), numpy.shape(phi), numpy.shape(r1), numpy.shape(r2), numpy.shape(r3), numpy.shape(dr1), numpy.shape(dr2), numpy.shape(dr3), numpy.shape(u1), numpy.shape(u2), numpy.shape(u3), numpy.shape(u4), numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (12, 4))
+    out[..., 0, 0] = _c5*kM1
+    out[..., 0, 1] = L*_c3*_c6*_c7*kF2 - _c5*kM2
+    out[..., 0, 2] = -_c5*kM3 - _c9
+    out[..., 0, 3] = _c5*kM4
+    out[..., 1, 0] = -_c10*kM1
+    out[..., 1, 1] = _c10*kM2 + _c11*_c8
+    out[..., 1, 2] = _c10*kM3 - _c12*_c8
+    out[..., 1, 3] = -_c10*kM4
+    out[..., 2, 0] = -_c13*kF1 + _c16*kM1
+    out[..., 2, 1] = L*_c14*_c3*_c6*_c7*kF2 - _c16*kM2
+    out[..., 2, 2] = -_c14*_c9 - _c16*kM3
+    out[..., 2, 3] = _c13*kF4 + _c16*kM4
+    out[..., 3, 0] = 0
+    out[..., 3, 1] = 0
+    out[..., 3, 2] = 0
+    out[..., 3, 3] = 0
+    out[..., 4, 0] = 0
+    out[..., 4, 1] = 0
+    out[..., 4, 2] = 0
+    out[..., 4, 3] = 0
+    out[..., 5, 0] = 0
+    out[..., 5, 1] = 0
+    out[..., 5, 2] = 0
+    out[..., 5, 3] = 0
+    out[..., 6, 0] = 0
+    out[..., 6, 1] = 0
+    out[..., 6, 2] = 0
+    out[..., 6, 3] = 0
+    out[..., 7, 0] = 0
+    out[..., 7, 1] = 0
+    out[..., 7, 2] = 0
+    out[..., 7, 3] = 0
+    out[..., 8, 0] = 0
+    out[..., 8, 1] = 0
+    out[..., 8, 2] = 0
+    out[..., 8, 3] = 0
+    out[..., 9, 0] = _c20*kF1
+    out[..., 9, 1] = _c20*kF2
+    out[..., 9, 2] = _c20*kF3
+    out[..., 9, 3] = _c20*kF4
+    out[..., 10, 0] = _c21*kF1
+    out[..., 10, 1] = _c21*kF2
+    out[..., 10, 2] = _c21*kF3
+    out[..., 10, 3] = _c21*kF4
+    out[..., 11, 0] = _c23*kF1
+    out[..., 11, 1] = _c11*_c22
+    out[..., 11, 2] = _c12*_c22
+    out[..., 11, 3] = _c23*kF4
+    return out
+
+
+def hover_input_scalar(m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+    """Motor speeds squared u0 [rpm^2] with zero torque and thrust m g. Output shape (4,).
+
+    Generated from ``derivations.state.hover_input``; arguments in this order."""
+    _c0 = kF2*kM3
+    _c1 = kF3*kM2
+    _c2 = kF1*kM4
+    _c3 = kF2*kF3
+    _c4 = kF1*kF4
+    _c5 = kF4*kM1
+    _c6 = (1/2)*g*m/(_c0*_c4 + _c1*_c4 + _c2*_c3 + _c3*_c5)
+    _c7 = _c6*(_c0 + _c1)
+    _c8 = _c6*(_c2 + _c5)
+    return array([_c7*kF4, _c8*kF3, _c8*kF2, _c7*kF1])
+
+
+def hover_input_batch(m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+    """Motor speeds squared u0 [rpm^2] with zero torque and thrust m g. Output shape (4,).
+
+    Generated from ``derivations.state.hover_input``; arguments in this order."""
+    _c0 = kF2*kM3
+    _c1 = kF3*kM2
+    _c2 = kF1*kM4
+    _c3 = kF2*kF3
+    _c4 = kF1*kF4
+    _c5 = kF4*kM1
+    _c6 = (1/2)*g*m/(_c0*_c4 + _c1*_c4 + _c2*_c3 + _c3*_c5)
+    _c7 = _c6*(_c0 + _c1)
+    _c8 = _c6*(_c2 + _c5)
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (4,))
+    out[..., 0] = _c7*kF4
+    out[..., 1] = _c8*kF3
+    out[..., 2] = _c8*kF2
+    out[..., 3] = _c7*kF1
     return out

@@ -1,0 +1,317 @@
+# The quadcopter model: state equation, drift, input matrix, hover and linearisation, from generated code.
+"""The 12-state quadcopter model of Isogai et al. (Eqs. 29-41), validated around the generated code.
+
+State ``x``, shape (12,)::
+
+    x = (dpsi, dtheta, dphi [rad/s], psi, theta, phi [rad], r1, r2, r3 [m], dr1, dr2, dr3 [m/s])
+
+The first six entries are the paper's attitude state of Eq. (33). Input ``u``, shape (4,):
+the squared motor speeds ``u_i = omega_Mi^2`` [rpm^2] of Eq. (35).
+"""
+
+import math
+from collections.abc import Mapping
+from dataclasses import replace
+
+import numpy as np
+
+from . import _generated as gen
+from ._validate import finite_array, state_array
+from .params import PAPER_PARAMS, QuadParams
+
+__all__ = [
+    "COS_THETA_MIN",
+    "GimbalLockError",
+    "HOVER_ALTITUDE",
+    "state_derivative",
+    "drift",
+    "input_matrix",
+    "hover_input",
+    "hover_state",
+    "linearize",
+]
+
+#: The model refuses states with |cos(theta)| below this: there J^-1 (and so the state
+#: equation) has entries above 1e6 and the Euler-angle description is numerically useless.
+COS_THETA_MIN = 1e-6
+
+#: Altitude r3 [m] of the default hover point, the paper's initial height in Sec. 4.
+HOVER_ALTITUDE = 3.0
+
+
+class GimbalLockError(ValueError):
+    """The pitch angle is at (or within COS_THETA_MIN of) +-90 degrees, where Eq. (32) is singular."""
+
+
+def _params(params):
+    if type(params) is QuadParams:
+        return params
+    if params is None:
+        return PAPER_PARAMS
+    if isinstance(params, QuadParams):
+        return params
+    if isinstance(params, Mapping):  # python-control passes a dict of overrides
+        return replace(PAPER_PARAMS, **params) if params else PAPER_PARAMS
+    raise ValueError(f"params must be a QuadParams or a mapping of its fields, got {type(params).__name__}")
+
+
+def _gimbal_error(theta):
+    return GimbalLockError(
+        f"theta = {theta!r} rad is within |cos(theta)| < {COS_THETA_MIN:g} of +-pi/2 (gimbal lock): "
+        "the Euler-angle state equation is singular there"
+    )
+
+
+def _vector(name, value, n):
+    """``value`` as a list of n floats, checked finite; fast for a float ndarray of shape (n,)."""
+    if type(value) is np.ndarray and value.shape == (n,) and value.dtype == np.float64:
+        xs = value.tolist()
+    else:
+        arr = finite_array(name, value)
+        if arr.shape != (n,):
+            raise ValueError(f"{name} must have shape ({n},), got shape {arr.shape}")
+        xs = arr.tolist()
+    s = sum(xs)
+    if s - s != 0.0 and not np.isfinite(xs).all():  # NaN or inf somewhere
+        raise ValueError(f"{name} must be finite (no NaN or inf), got {value!r}")
+    return xs
+
+
+def state_derivative(t, x, u, params=PAPER_PARAMS):
+    """Right-hand side f(x, u) of the 12-state equation: attitude (Eqs. 29, 32) and position (Eq. 30).
+
+    The argument order ``(t, x, u, params)`` is python-control's, so the function works with
+    ``scipy.integrate.solve_ivp`` (``lambda t, x: state_derivative(t, x, u, p)``) and as the
+    update function of ``control.nlsys``.
+
+    Parameters
+    ----------
+    t : float
+        Time [s]. The model is autonomous; ``t`` is accepted for the solvers' sake.
+    x : array_like, shape (12,) or (..., 12)
+        ``(dpsi, dtheta, dphi [rad/s], psi, theta, phi [rad], r1, r2, r3 [m], dr1, dr2, dr3 [m/s])``.
+        A batch of states takes the vectorised path.
+    u : array_like, shape (4,) or (..., 4)
+        Squared motor speeds ``omega_Mi^2`` [rpm^2], non-negative; broadcast against ``x``.
+    params : QuadParams or mapping, optional
+        Vehicle parameters (default ``PAPER_PARAMS``). A mapping, as python-control passes,
+        overrides fields of ``PAPER_PARAMS``.
+
+    Returns
+    -------
+    dx : ndarray, shape (12,) or (..., 12)
+        Time derivative of ``x``: angular accelerations [rad/s^2], angle rates [rad/s],
+        velocity [m/s] and acceleration [m/s^2].
+
+    Raises
+    ------
+    ValueError
+        If ``x`` or ``u`` has the wrong shape or is not finite, or ``u`` has a negative entry.
+    GimbalLockError
+        If ``|cos(theta)| < COS_THETA_MIN`` (a subclass of ValueError).
+
+    References
+    ----------
+    Isogai et al., Eqs. (29), (30), (32)-(37).
+
+    Examples
+    --------
+    Hover is an equilibrium:
+
+    >>> import numpy as np
+    >>> from quadlib import hover_input, hover_state, state_derivative
+    >>> bool(np.allclose(state_derivative(0.0, hover_state(), hover_input()), 0.0, atol=1e-12))
+    True
+    """
+    p = _params(params)
+    if type(x) is np.ndarray and x.ndim > 1 or np.ndim(u) > 1:
+        return _state_derivative_batch(x, u, p)
+    xs = _vector("x", x, 12)
+    us = _vector("u", u, 4)
+    if min(us) < 0.0:
+        raise ValueError(f"u holds squared motor speeds [rpm^2] and must be non-negative, got {u!r}")
+    if abs(math.cos(xs[4])) < COS_THETA_MIN:
+        raise _gimbal_error(xs[4])
+    return gen.state_derivative_scalar(*xs, *us, *p._args)
+
+
+def _state_derivative_batch(x, u, p):
+    x = state_array("x", x, sizes=(12,))
+    u = finite_array("u", u)
+    if u.ndim == 0 or u.shape[-1] != 4:
+        raise ValueError(f"u must have shape (..., 4), got shape {u.shape}")
+    if (u < 0).any():
+        raise ValueError("u holds squared motor speeds [rpm^2] and must be non-negative")
+    _check_gimbal(x[..., 4])
+    return gen.state_derivative_batch(*np.moveaxis(x, -1, 0), *np.moveaxis(u, -1, 0), *p._args)
+
+
+def _check_gimbal(theta):
+    bad = np.abs(np.cos(theta)) < COS_THETA_MIN
+    if np.any(bad):
+        raise _gimbal_error(float(np.asarray(theta)[bad].flat[0]))
+
+
+def drift(x, params=PAPER_PARAMS):
+    """The drift F(x) of the paper's attitude state equation, Eq. (36).
+
+    Parameters
+    ----------
+    x : array_like, shape (6,), (12,), (..., 6) or (..., 12)
+        State beginning with ``(dpsi, dtheta, dphi [rad/s], psi, theta, phi [rad])``.
+    params : QuadParams, optional
+        Only the inertias enter F.
+
+    Returns
+    -------
+    F : ndarray, shape (6,) or (..., 6)
+        ``(f_psi, f_theta, f_phi [rad/s^2], dpsi, dtheta, dphi [rad/s])``: the attitude
+        derivative with all motors off.
+
+    Raises
+    ------
+    ValueError, GimbalLockError
+        As for ``state_derivative``.
+
+    References
+    ----------
+    Isogai et al., Eqs. (32), (36).
+
+    Examples
+    --------
+    >>> from quadlib import drift
+    >>> drift([0.0, 0, 0, 0, 0, 0]).tolist()
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    """
+    p = _params(params)
+    x = state_array("x", x)
+    _check_gimbal(x[..., 4])
+    if x.ndim == 1:
+        return gen.attitude_drift_scalar(*x[:6].tolist(), *p._args)
+    return gen.attitude_drift_batch(*(x[..., k] for k in range(6)), *p._args)
+
+
+def input_matrix(x, params=PAPER_PARAMS):
+    """The input matrix B_G(x) of Eq. (37): the attitude derivative is F(x) + B_G(x) u.
+
+    Parameters
+    ----------
+    x : array_like, shape (6,), (12,), (..., 6) or (..., 12)
+        State; only theta and phi (entries 4 and 5) enter B_G.
+    params : QuadParams, optional
+
+    Returns
+    -------
+    B_G : ndarray, shape (6, 4) or (..., 6, 4)
+        Rows: ``(ddpsi, ddtheta, ddphi)`` per unit of ``u_i`` [rad/(s^2 rpm^2)], then three zero
+        rows.
+
+    Raises
+    ------
+    ValueError, GimbalLockError
+        As for ``state_derivative``.
+
+    References
+    ----------
+    Isogai et al., Eqs. (37), (39)-(41).
+
+    Examples
+    --------
+    At level attitude only rotors 1 and 4 roll the vehicle:
+
+    >>> from quadlib import input_matrix
+    >>> (input_matrix([0.0] * 6)[2] != 0).tolist()
+    [True, False, False, True]
+    """
+    p = _params(params)
+    x = state_array("x", x)
+    _check_gimbal(x[..., 4])
+    if x.ndim == 1:
+        return gen.input_matrix_scalar(float(x[4]), float(x[5]), *p._args)
+    return gen.input_matrix_batch(x[..., 4], x[..., 5], *p._args)
+
+
+def hover_input(params=PAPER_PARAMS):
+    """Squared motor speeds u0 that hold the vehicle still: zero body torque, total thrust m g.
+
+    Parameters
+    ----------
+    params : QuadParams, optional
+
+    Returns
+    -------
+    u0 : ndarray, shape (4,)
+        ``omega_Mi^2`` [rpm^2]. With equal coefficients every entry is ``m g / (4 kF)``.
+
+    References
+    ----------
+    Isogai et al., Eqs. (24), (25), (29), (30); solved exactly in ``derivations.state.hover_input``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from quadlib import hover_input
+    >>> np.sqrt(hover_input()).round(1).tolist()  # rpm
+    [4762.5, 4762.5, 4762.5, 4762.5]
+    """
+    return gen.hover_input_scalar(*_params(params)._args)
+
+
+def hover_state(altitude=HOVER_ALTITUDE):
+    """The hover state: level, at rest, at ``r = (0, 0, altitude)`` [m]; shape (12,).
+
+    Examples
+    --------
+    >>> from quadlib import hover_state
+    >>> float(hover_state()[8])
+    3.0
+    """
+    x = np.zeros(12)
+    x[8] = float(finite_array("altitude", altitude))
+    return x
+
+
+def linearize(params=PAPER_PARAMS, x0=None, u0=None):
+    """Jacobians A = df/dx and B = df/du at (x0, u0), from the generated symbolic Jacobians.
+
+    Parameters
+    ----------
+    params : QuadParams, optional
+    x0 : array_like, shape (12,), optional
+        Operating point; default ``hover_state()`` (level, at rest, r = (0, 0, 3) m).
+    u0 : array_like, shape (4,), optional
+        Operating input [rpm^2]; default ``hover_input(params)``.
+
+    Returns
+    -------
+    A : ndarray, shape (12, 12)
+        In the units of x per unit of x per second.
+    B : ndarray, shape (12, 4)
+        Per rpm^2; its entries are of order 1e-7, so scale the inputs (for example by u0)
+        before rank tests or Riccati solves.
+
+    Raises
+    ------
+    ValueError, GimbalLockError
+        As for ``state_derivative``.
+
+    References
+    ----------
+    Isogai et al., Eq. (38), extended to the 12-state.
+
+    Examples
+    --------
+    >>> from quadlib import linearize
+    >>> A, B = linearize()
+    >>> A.shape, B.shape
+    ((12, 12), (12, 4))
+    """
+    p = _params(params)
+    xs = _vector("x0", hover_state() if x0 is None else x0, 12)
+    us = _vector("u0", hover_input(p) if u0 is None else u0, 4)
+    if min(us) < 0.0:
+        raise ValueError(f"u0 holds squared motor speeds [rpm^2] and must be non-negative, got {u0!r}")
+    if abs(math.cos(xs[4])) < COS_THETA_MIN:
+        raise _gimbal_error(xs[4])
+    args = (*xs, *us, *p._args)
+    return gen.state_jacobian_scalar(*args), gen.input_jacobian_scalar(*args)
