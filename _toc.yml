@@ -6,6 +6,11 @@ parts:
     chapters:
       - file: book/frames
       - file: book/angular_velocity
+  - caption: Dynamics
+    chapters:
+      - file: book/euler
+      - file: book/lagrange
+      - file: book/state_equation
   - caption: Back matter
     chapters:
       - file: book/references

@@ -3,8 +3,8 @@
 
 import sympy as sp
 
-from .angular_velocity import skew
-from .symbols import I11, I22, I33, t, trig_collect
+from .angular_velocity import body_rate_matrix, skew
+from .symbols import I11, I22, I33, t
 
 __all__ = [
     "general_inertia",
@@ -41,9 +41,9 @@ def inertial_angular_momentum(B, H):
     return B * H
 
 
-def momentum_rate_in_body(B, H, rates=()):
-    """B^T dh/dt = B^T d(BH)/dt, differentiated directly and simplified (a check of Euler's equation)."""
-    return (B.T * (B * H).diff(t)).applyfunc(lambda e: trig_collect(e, rates))
+def momentum_rate_in_body(B, H):
+    """B^T dh/dt for h = B H by the product rule: (B^T dB/dt) H + dH/dt, with B^T dB/dt from B itself."""
+    return body_rate_matrix(B) * H + H.diff(t)
 
 
 def euler_lhs(I, Omega):
