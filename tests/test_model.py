@@ -1,0 +1,255 @@
+"""quadlib.model and quadlib.params: generated code against sympy, physics invariants, bad input."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+import quadlib
+from derivations import codegen, paper
+from derivations.symbols import PHI, THETA
+from quadlib import PAPER_PARAMS, QuadParams
+
+SPECS = {s.name: s for s in codegen.specs()}
+
+
+def random_states(rng, n, tilt=1.2):
+    x = np.empty((n, 12))
+    x[:, :3] = rng.normal(scale=2.0, size=(n, 3))
+    x[:, 3] = rng.uniform(-np.pi, np.pi, n)
+    x[:, 4:6] = rng.uniform(-tilt, tilt, (n, 2))
+    x[:, 6:9] = rng.normal(size=(n, 3))
+    x[:, 9:] = rng.normal(size=(n, 3))
+    return x
+
+
+def random_inputs(rng, n):
+    return quadlib.hover_input() * rng.uniform(0.5, 1.5, size=(n, 4))
+
+
+def random_params(rng):
+    return QuadParams(
+        m=rng.uniform(0.5, 3), g=9.81, I11=rng.uniform(0.01, 0.05), I22=rng.uniform(0.01, 0.05),
+        I33=rng.uniform(0.02, 0.08), L=rng.uniform(0.1, 0.5),
+        kF=tuple(rng.uniform(1e-7, 3e-7, 4)), kM=tuple(rng.uniform(2e-9, 8e-9, 4)),
+    )
+
+
+def lambdified(name):
+    spec = SPECS[name]
+    return sp.lambdify(spec.args, spec.expr, modules="numpy", cse=False)
+
+
+@pytest.mark.parametrize("name", ["state_derivative", "state_jacobian", "input_jacobian"])
+def test_generated_state_functions_equal_lambdify(rng, name):
+    f = lambdified(name)
+    x, u = random_states(rng, 40), random_inputs(rng, 40)
+    p = random_params(rng)
+    public = {
+        "state_derivative": lambda xi, ui: quadlib.state_derivative(0.0, xi, ui, p),
+        "state_jacobian": lambda xi, ui: quadlib.linearize(p, xi, ui)[0],
+        "input_jacobian": lambda xi, ui: quadlib.linearize(p, xi, ui)[1],
+    }[name]
+    for xi, ui in zip(x, u):
+        expected = np.array(f(*xi, *ui, *p._args), dtype=float).reshape(SPECS[name].expr.shape)
+        got = public(xi, ui).reshape(expected.shape)
+        np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
+
+
+def test_batch_path_equals_scalar_path(rng):
+    x, u = random_states(rng, 200), random_inputs(rng, 200)
+    batch = quadlib.state_derivative(0.0, x, u)
+    loop = np.array([quadlib.state_derivative(0.0, xi, ui) for xi, ui in zip(x, u)])
+    np.testing.assert_allclose(batch, loop, rtol=1e-13, atol=1e-13)
+    # one input broadcast over many states
+    u0 = quadlib.hover_input()
+    np.testing.assert_allclose(quadlib.state_derivative(0.0, x, u0)[7], quadlib.state_derivative(0.0, x[7], u0))
+    np.testing.assert_allclose(quadlib.drift(x)[3], quadlib.drift(x[3]))
+    np.testing.assert_allclose(quadlib.input_matrix(x)[5], quadlib.input_matrix(x[5]))
+
+
+def test_drift_and_input_matrix_rebuild_the_attitude_rows(rng):
+    x, u = random_states(rng, 50), random_inputs(rng, 50)
+    rebuilt = quadlib.drift(x) + np.einsum("nij,nj->ni", quadlib.input_matrix(x), u)
+    np.testing.assert_allclose(rebuilt, quadlib.state_derivative(0.0, x, u)[:, :6], rtol=1e-12, atol=1e-12)
+
+
+def test_input_matrix_equals_printed_eqs_37_to_41(rng):
+    printed = sp.lambdify((THETA, PHI, *SPECS["input_matrix"].args[2:]), paper.eq37_B_G(THETA, PHI))
+    for _ in range(30):
+        th, ph = rng.uniform(-1.4, 1.4), rng.uniform(-np.pi, np.pi)
+        p = random_params(rng)
+        np.testing.assert_allclose(
+            quadlib.input_matrix([0, 0, 0, 0, th, ph], p), printed(th, ph, *p._args), rtol=1e-12, atol=0
+        )
+
+
+def test_euler_route_equals_lagrange_route_at_random_states(rng):
+    """Solve Lagrange's equations M(q) ddq = Q - c(q, dq) numerically; compare with Euler's route."""
+    from derivations import angular_velocity as av
+    from derivations import euler, frames, lagrange
+    from derivations.symbols import angle_accels, angles, g, kF, kM, L, m, position, to_state_symbols, u, psi, theta, phi
+    from derivations.symbols import DDPSI, DDTHETA, DDPHI, INPUTS, PARAMS, STATE
+
+    B = frames.operator_B(psi, theta, phi)
+    Om = av.body_rates_from_omega(B, av.inertial_angular_velocity(psi, theta, phi))
+    J = av.rate_matrix(Om, sp.Matrix(angles).diff(list(angles)[0].args[0]))
+    Lag = lagrange.lagrangian(m, g, position, euler.principal_inertia(), Om)
+    F, M = euler.rotor_forces(kF, kM, u)
+    res = to_state_symbols(lagrange.lagrange_lhs(Lag, angles) - lagrange.rotational_forces(J, euler.body_torque(L, F, M)))
+    acc = sp.Matrix([DDPSI, DDTHETA, DDPHI])
+    mass = sp.lambdify((STATE, INPUTS, PARAMS), res.jacobian(acc))
+    rest = sp.lambdify((STATE, INPUTS, PARAMS), res.xreplace(dict.fromkeys(acc, 0)))
+    for x, uu in zip(random_states(rng, 25), random_inputs(rng, 25)):
+        p = random_params(rng)
+        ddq = np.linalg.solve(np.array(mass(x, uu, p._args), float), -np.array(rest(x, uu, p._args), float).ravel())
+        np.testing.assert_allclose(quadlib.state_derivative(0.0, x, uu, p)[:3], ddq, rtol=1e-9, atol=1e-9)
+
+
+def test_hover_is_an_equilibrium_also_for_unequal_motors(rng):
+    for _ in range(10):
+        p = random_params(rng)
+        u0 = quadlib.hover_input(p)
+        assert (u0 > 0).all()
+        x0 = quadlib.hover_state(rng.uniform(0, 10))
+        x0[3] = rng.uniform(-np.pi, np.pi)  # any heading
+        np.testing.assert_allclose(quadlib.state_derivative(0.0, x0, u0, p), 0.0, atol=1e-12)
+
+
+def test_paper_hover_speed():
+    p = PAPER_PARAMS
+    np.testing.assert_allclose(quadlib.hover_input(), p.m * p.g / (4 * p.kF[0]), rtol=1e-15)
+
+
+def test_free_fall_at_zero_thrust():
+    x0 = quadlib.hover_state(100.0)
+    x0[9:] = [1.0, -2.0, 0.5]
+    sol = solve_ivp(lambda t, x: quadlib.state_derivative(t, x, np.zeros(4)), (0, 3), x0, rtol=1e-12, atol=1e-12)
+    tf, xf = sol.t[-1], sol.y[:, -1]
+    g = PAPER_PARAMS.g
+    np.testing.assert_allclose(xf[6:9], [tf, -2 * tf, 100 + 0.5 * tf - g * tf**2 / 2], atol=1e-9)
+    np.testing.assert_allclose(xf[9:], [1.0, -2.0, 0.5 - g * tf], atol=1e-9)
+    np.testing.assert_allclose(xf[:6], 0.0, atol=1e-12)
+
+
+def test_torque_free_spin_conserves_momentum_and_energy():
+    p = PAPER_PARAMS
+    Ib = np.diag([p.I11, p.I22, p.I33])
+    x0 = np.zeros(12)
+    x0[:6] = [2.0, 0.3, -0.4, 0.1, 0.2, -0.3]  # spin mostly in yaw: stays far from gimbal lock
+    sol = solve_ivp(lambda t, x: quadlib.state_derivative(t, x, np.zeros(4)), (0, 20), x0,
+                    method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True)
+    assert sol.success
+    ts = np.linspace(0, 20, 400)
+    xs = sol.sol(ts).T
+    assert np.abs(np.cos(xs[:, 4])).min() > 0.3
+    Om = quadlib.body_rates(xs)
+    Bs = quadlib.rotation_matrix(xs[:, 3], xs[:, 4], xs[:, 5])
+    h = np.einsum("nij,jk,nk->ni", Bs, Ib, Om)
+    energy = 0.5 * np.einsum("ni,ij,nj->n", Om, Ib, Om)
+    np.testing.assert_allclose(h, np.broadcast_to(h[0], h.shape), rtol=0, atol=1e-10 * np.linalg.norm(h[0]))
+    np.testing.assert_allclose(energy, energy[0], rtol=1e-10)
+
+
+def test_linearize_equals_central_differences(rng):
+    for x0, u0 in zip(random_states(rng, 5, tilt=0.8), random_inputs(rng, 5)):
+        A, B = quadlib.linearize(PAPER_PARAMS, x0, u0)
+        f = lambda x, u: quadlib.state_derivative(0.0, x, u)
+        hx, hu = 1e-6, 1e-2 * u0
+        A_fd = np.column_stack([(f(x0 + hx * e, u0) - f(x0 - hx * e, u0)) / (2 * hx) for e in np.eye(12)])
+        B_fd = np.column_stack([(f(x0, u0 + h * e) - f(x0, u0 - h * e)) / (2 * h) for h, e in zip(hu, np.eye(4))])
+        np.testing.assert_allclose(A, A_fd, rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(B, B_fd, rtol=1e-6, atol=1e-14)
+
+
+def test_linearize_defaults_to_hover_and_needs_no_dG_dx():
+    A, B = quadlib.linearize()
+    A_drift = quadlib.linearize(PAPER_PARAMS, quadlib.hover_state(), np.zeros(4))[0]
+    # attitude rows: at the hover input the input term contributes nothing to A (Eq. 38)
+    np.testing.assert_allclose(A[:6], A_drift[:6], atol=1e-15)
+    np.testing.assert_allclose(B[:6], quadlib.input_matrix(quadlib.hover_state()), rtol=1e-15)
+
+
+def test_controllable_with_scaled_inputs():
+    A, B = quadlib.linearize()
+    u0 = quadlib.hover_input()
+    Bs = B * u0  # inputs in units of the hover input
+    ctrb = np.hstack([np.linalg.matrix_power(A, k) @ Bs for k in range(12)])
+    assert np.linalg.matrix_rank(ctrb) == 12
+
+
+def test_works_as_a_python_control_update_function():
+    control = pytest.importorskip("control")
+    sys = control.nlsys(quadlib.state_derivative, None, inputs=4, states=12, outputs=12)
+    x, u = quadlib.hover_state(), quadlib.hover_input() * np.array([1, 1.01, 1, 1])
+    np.testing.assert_allclose(sys.dynamics(0.0, x, u), quadlib.state_derivative(0.0, x, u))
+    # python-control differentiates numerically with an absolute step; with u in rpm^2 (~2e7)
+    # that step drowns in round-off, so linearise in inputs scaled by the hover input.
+    u0 = quadlib.hover_input()
+    scaled = control.nlsys(lambda t, x, v, p: quadlib.state_derivative(t, x, u0 * v), None,
+                           inputs=4, states=12, outputs=12)
+    lin = scaled.linearize(quadlib.hover_state(), np.ones(4))
+    A, B = quadlib.linearize()
+    np.testing.assert_allclose(lin.A, A, rtol=1e-6, atol=1e-5)  # forward differences: O(g eps)
+    np.testing.assert_allclose(lin.B, B * u0, rtol=1e-6, atol=1e-6)
+    heavy = control.nlsys(quadlib.state_derivative, None, inputs=4, states=12, params={"m": 2.0})
+    assert heavy.dynamics(0.0, x, quadlib.hover_input())[11] < 0
+
+
+# ---------------------------------------------------------------- bad input
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [("m", -1.0), ("m", 0.0), ("g", np.nan), ("I11", np.inf), ("L", "long"), ("I33", None),
+     ("kF", (1e-7,) * 3), ("kM", (1e-9,) * 5), ("kF", 1e-7), ("kF", (1e-7, 1e-7, -1e-7, 1e-7)),
+     ("kM", (1e-9, np.nan, 1e-9, 1e-9))],
+)
+def test_quadparams_rejects_bad_values_naming_the_field(field, value):
+    with pytest.raises(ValueError, match=field):
+        replace(PAPER_PARAMS, **{field: value})
+
+
+def test_quadparams_is_frozen_and_records_units():
+    with pytest.raises(AttributeError):
+        PAPER_PARAMS.m = 2.0
+    assert QuadParams.unit("kF") == "N/rpm^2"
+    assert PAPER_PARAMS.kM == (4.38e-9,) * 4
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: quadlib.state_derivative(0, np.zeros(11), np.zeros(4)), "x"),
+        (lambda: quadlib.state_derivative(0, np.zeros(12), np.zeros(3)), "u"),
+        (lambda: quadlib.state_derivative(0, np.full(12, np.nan), np.zeros(4)), "x"),
+        (lambda: quadlib.state_derivative(0, np.zeros(12), [0, 0, np.inf, 0]), "u"),
+        (lambda: quadlib.state_derivative(0, np.zeros(12), [0, -1.0, 0, 0]), "non-negative"),
+        (lambda: quadlib.state_derivative(0, np.zeros((5, 12)), -np.ones(4)), "non-negative"),
+        (lambda: quadlib.state_derivative(0, np.zeros((5, 11)), np.ones(4)), "x"),
+        (lambda: quadlib.state_derivative(0, np.zeros(12), np.zeros(4), params="paper"), "params"),
+        (lambda: quadlib.drift(np.zeros(7)), "x"),
+        (lambda: quadlib.input_matrix([0, 0, 0, 0, 0, np.nan]), "x"),
+        (lambda: quadlib.linearize(x0=np.zeros(3)), "x0"),
+        (lambda: quadlib.linearize(u0=[1, 1, 1, -1]), "u0"),
+        (lambda: quadlib.hover_state(np.nan), "altitude"),
+    ],
+)
+def test_bad_input_raises_value_error(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+@pytest.mark.parametrize("theta", [np.pi / 2, -np.pi / 2, np.pi / 2 + 1e-9])
+def test_gimbal_lock_is_refused(theta):
+    x = quadlib.hover_state()
+    x[4] = theta
+    u0 = quadlib.hover_input()
+    for call in (lambda: quadlib.state_derivative(0, x, u0), lambda: quadlib.state_derivative(0, x[None], u0),
+                 lambda: quadlib.drift(x), lambda: quadlib.input_matrix(x), lambda: quadlib.linearize(x0=x)):
+        with pytest.raises(quadlib.GimbalLockError, match="gimbal lock"):
+            call()
+    x[4] = np.pi / 2 - 1e-3  # close, but allowed
+    assert np.isfinite(quadlib.state_derivative(0, x, u0)).all()
