@@ -32,13 +32,25 @@ TARGET = Path(__file__).resolve().parent.parent / "quadlib" / "_generated.py"
 
 @dataclass(frozen=True)
 class Spec:
-    """One generated function: its name, ordered arguments, matrix output and docstring."""
+    """One generated function: its name, ordered arguments, matrix output and docstring.
+
+    Each entry of ``args`` is a sympy Symbol (one scalar argument) or a pair
+    ``(name, symbols)``: one sequence argument that the function unpacks into ``symbols``.
+    """
 
     name: str
     args: tuple
     expr: sp.Matrix
     doc: str
     source: str
+
+    @property
+    def flat_args(self):
+        """All argument symbols in order, sequences expanded (for ``lambdify``)."""
+        out = []
+        for a in self.args:
+            out.extend(a[1] if isinstance(a, tuple) else [a])
+        return tuple(out)
 
 
 def specs():
@@ -50,7 +62,7 @@ def specs():
     from .symbols import to_state_symbols
 
     M = model()
-    xup = STATE + INPUTS + PARAMS
+    xup = (("x", STATE), ("u", INPUTS), ("p", PARAMS))
 
     B = frames.operator_B(PSI, THETA, PHI)
     Omega_t = av.body_rates_from_omega(frames.operator_B(psi, theta, phi), av.inertial_angular_velocity(psi, theta, phi))
@@ -66,7 +78,7 @@ def specs():
         ),
         Spec(
             "body_rates",
-            ATTITUDE_STATE,
+            (("x", ATTITUDE_STATE),),
             Omega,
             "Body angular velocity Omega of Eq. (18) [rad/s]. Output shape (3,).",
             "derivations.angular_velocity.body_rates_from_omega",
@@ -87,14 +99,14 @@ def specs():
         ),
         Spec(
             "attitude_drift",
-            ATTITUDE_STATE + PARAMS,
+            (("x", ATTITUDE_STATE), ("p", PARAMS)),
             M.F,
             "Drift F(x) of the attitude state, Eq. (36). Output shape (6,).",
             "derivations.state.model().F",
         ),
         Spec(
             "input_matrix",
-            (THETA, PHI) + PARAMS,
+            (THETA, PHI, ("p", PARAMS)),
             M.B_G,
             "Input matrix B_G of Eq. (37) [1/(s^2 rpm^2)]. Output shape (6, 4).",
             "derivations.state.model().B_G",
@@ -115,7 +127,7 @@ def specs():
         ),
         Spec(
             "hover_input",
-            PARAMS,
+            (("p", PARAMS),),
             M.u0,
             "Motor speeds squared u0 [rpm^2] with zero torque and thrust m g. Output shape (4,).",
             "derivations.state.hover_input",
@@ -137,6 +149,17 @@ class _BatchPrinter(NumPyPrinter):
         super().__init__({"fully_qualified_modules": True})
 
 
+def _arg_doc(spec, flavour):
+    parts = []
+    for a in spec.args:
+        if isinstance(a, tuple):
+            parts.append(f"{a[0]} = ({', '.join(str(v) for v in a[1])})")
+        else:
+            parts.append(str(a))
+    what = "floats" if flavour == "scalar" else "arrays that broadcast; sequences indexed first"
+    return f"Arguments ({what}): " + "; ".join(parts) + "."
+
+
 def _entries(expr):
     return [expr[i, j] for i in range(expr.rows) for j in range(expr.cols)]
 
@@ -148,9 +171,17 @@ def _is_vector(expr):
 def _function(spec, flavour, printer):
     entries = _entries(spec.expr)
     subexprs, reduced = sp.cse(entries, symbols=sp.numbered_symbols("_c"), order="canonical")
-    argnames = ", ".join(printer.doprint(a) for a in spec.args)
-    lines = [f"def {spec.name}_{flavour}({argnames}):"]
-    lines.append(f'    """{spec.doc}\n\n    Generated from ``{spec.source}``; arguments in this order."""')
+    argnames, unpack = [], []
+    for a in spec.args:
+        if isinstance(a, tuple):
+            name, syms = a
+            argnames.append(name)
+            unpack.append(f"    {', '.join(printer.doprint(v) for v in syms)} = {name}")
+        else:
+            argnames.append(printer.doprint(a))
+    lines = [f"def {spec.name}_{flavour}({', '.join(argnames)}):"]
+    lines.append(f'    """{spec.doc}\n\n    Generated from ``{spec.source}``. {_arg_doc(spec, flavour)}"""')
+    lines += unpack
     for sym, sub in subexprs:
         lines.append(f"    {printer.doprint(sym)} = {printer.doprint(sub)}")
     rows, cols = spec.expr.shape
@@ -166,8 +197,9 @@ def _function(spec, flavour, printer):
             lines.append("    return array([" + ", ".join(row_strs) + "])")
     else:
         shape = f"({rows},)" if _is_vector(spec.expr) else f"({rows}, {cols})"
+        used = [printer.doprint(a) for a in spec.flat_args if a in spec.expr.free_symbols] or ["0.0"]
         lines.append(
-            f"    out = numpy.empty(numpy.broadcast_shapes({', '.join(f'numpy.shape({printer.doprint(a)})' for a in spec.args)}) + {shape})"
+            f"    out = numpy.empty(numpy.broadcast_shapes({', '.join(f'numpy.shape({a})' for a in used)}) + {shape})"
         )
         for k, e in enumerate(reduced):
             i, j = divmod(k, cols)

@@ -11,6 +11,7 @@ __all__ = [
     "principal_inertia",
     "body_angular_momentum",
     "inertial_angular_momentum",
+    "stationary_inertia",
     "momentum_rate_in_body",
     "euler_lhs",
     "rotor_positions",
@@ -39,6 +40,11 @@ def body_angular_momentum(I, Omega):
 def inertial_angular_momentum(B, H):
     """h = B H, the same angular momentum in stationary components (Eq. 15)."""
     return B * H
+
+
+def stationary_inertia(B, I):
+    """B I B^T, the inertia tensor in stationary components: h = (B I B^T) omega (Eq. 15)."""
+    return B * I * B.T
 
 
 def momentum_rate_in_body(B, H):

@@ -32,7 +32,7 @@ __all__ = [
 def rotation_matrix_scalar(psi, theta, phi):
     """Arnold's operator B = R_psi R_theta R_phi, Eq. (4). Output shape (3, 3).
 
-    Generated from ``derivations.frames.operator_B``; arguments in this order."""
+    Generated from ``derivations.frames.operator_B``. Arguments (floats): psi; theta; phi."""
     _c0 = cos(psi)
     _c1 = cos(theta)
     _c2 = sin(psi)
@@ -48,7 +48,7 @@ def rotation_matrix_scalar(psi, theta, phi):
 def rotation_matrix_batch(psi, theta, phi):
     """Arnold's operator B = R_psi R_theta R_phi, Eq. (4). Output shape (3, 3).
 
-    Generated from ``derivations.frames.operator_B``; arguments in this order."""
+    Generated from ``derivations.frames.operator_B``. Arguments (arrays that broadcast; sequences indexed first): psi; theta; phi."""
     _c0 = numpy.cos(psi)
     _c1 = numpy.cos(theta)
     _c2 = numpy.sin(psi)
@@ -71,24 +71,26 @@ def rotation_matrix_batch(psi, theta, phi):
     return out
 
 
-def body_rates_scalar(dpsi, dtheta, dphi, psi, theta, phi):
+def body_rates_scalar(x):
     """Body angular velocity Omega of Eq. (18) [rad/s]. Output shape (3,).
 
-    Generated from ``derivations.angular_velocity.body_rates_from_omega``; arguments in this order."""
+    Generated from ``derivations.angular_velocity.body_rates_from_omega``. Arguments (floats): x = (dpsi, dtheta, dphi, psi, theta, phi)."""
+    dpsi, dtheta, dphi, psi, theta, phi = x
     _c0 = cos(phi)
     _c1 = sin(phi)
     _c2 = dpsi*cos(theta)
     return array([dphi - dpsi*sin(theta), _c0*dtheta + _c1*_c2, _c0*_c2 - _c1*dtheta])
 
 
-def body_rates_batch(dpsi, dtheta, dphi, psi, theta, phi):
+def body_rates_batch(x):
     """Body angular velocity Omega of Eq. (18) [rad/s]. Output shape (3,).
 
-    Generated from ``derivations.angular_velocity.body_rates_from_omega``; arguments in this order."""
+    Generated from ``derivations.angular_velocity.body_rates_from_omega``. Arguments (arrays that broadcast; sequences indexed first): x = (dpsi, dtheta, dphi, psi, theta, phi)."""
+    dpsi, dtheta, dphi, psi, theta, phi = x
     _c0 = numpy.cos(phi)
     _c1 = numpy.sin(phi)
     _c2 = dpsi*numpy.cos(theta)
-    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(psi), numpy.shape(theta), numpy.shape(phi)) + (3,))
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(theta), numpy.shape(phi)) + (3,))
     out[..., 0] = dphi - dpsi*numpy.sin(theta)
     out[..., 1] = _c0*dtheta + _c1*_c2
     out[..., 2] = _c0*_c2 - _c1*dtheta
@@ -98,7 +100,7 @@ def body_rates_batch(dpsi, dtheta, dphi, psi, theta, phi):
 def rate_matrix_scalar(theta, phi):
     """The matrix J(theta, phi) with Omega = J (dpsi, dtheta, dphi)^T. Output shape (3, 3).
 
-    Generated from ``derivations.angular_velocity.rate_matrix``; arguments in this order."""
+    Generated from ``derivations.angular_velocity.rate_matrix``. Arguments (floats): theta; phi."""
     _c0 = sin(phi)
     _c1 = cos(theta)
     _c2 = cos(phi)
@@ -108,7 +110,7 @@ def rate_matrix_scalar(theta, phi):
 def rate_matrix_batch(theta, phi):
     """The matrix J(theta, phi) with Omega = J (dpsi, dtheta, dphi)^T. Output shape (3, 3).
 
-    Generated from ``derivations.angular_velocity.rate_matrix``; arguments in this order."""
+    Generated from ``derivations.angular_velocity.rate_matrix``. Arguments (arrays that broadcast; sequences indexed first): theta; phi."""
     _c0 = numpy.sin(phi)
     _c1 = numpy.cos(theta)
     _c2 = numpy.cos(phi)
@@ -125,10 +127,13 @@ def rate_matrix_batch(theta, phi):
     return out
 
 
-def state_derivative_scalar(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3, u1, u2, u3, u4, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+def state_derivative_scalar(x, u, p):
     """Right-hand side f(x, u) of the 12-state equation (Eqs. 29, 30, 32). Output shape (12,).
 
-    Generated from ``derivations.state.model().f``; arguments in this order."""
+    Generated from ``derivations.state.model().f``. Arguments (floats): x = (dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3 = x
+    u1, u2, u3, u4 = u
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = sin(phi)
     _c1 = cos(theta)
     _c2 = 1/_c1
@@ -160,10 +165,13 @@ def state_derivative_scalar(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1
     return array([_c13 + _c19, -_c0*_c18 + _c12*_c6, _c13*_c4 + _c19*_c4 + _c7*dtheta + (I22*_c22 - I33*_c22 + L*_c20 - L*_c21)/I11, dpsi, dtheta, dphi, dr1, dr2, dr3, _c27*(_c0*_c23 + _c24*_c4*_c6), _c27*(-_c0*_c24 + _c23*_c4*_c6), _c1*_c25*_c26*_c6 - g])
 
 
-def state_derivative_batch(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3, u1, u2, u3, u4, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+def state_derivative_batch(x, u, p):
     """Right-hand side f(x, u) of the 12-state equation (Eqs. 29, 30, 32). Output shape (12,).
 
-    Generated from ``derivations.state.model().f``; arguments in this order."""
+    Generated from ``derivations.state.model().f``. Arguments (arrays that broadcast; sequences indexed first): x = (dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3 = x
+    u1, u2, u3, u4 = u
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = numpy.sin(phi)
     _c1 = numpy.cos(theta)
     _c2 = _c1**(-1.0)
@@ -192,7 +200,7 @@ def state_derivative_batch(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1,
     _c25 = m**(-1.0)
     _c26 = _c20 + _c21 + _c9 + kF2*u2
     _c27 = _c25*_c26
-    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(psi), numpy.shape(theta), numpy.shape(phi), numpy.shape(r1), numpy.shape(r2), numpy.shape(r3), numpy.shape(dr1), numpy.shape(dr2), numpy.shape(dr3), numpy.shape(u1), numpy.shape(u2), numpy.shape(u3), numpy.shape(u4), numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (12,))
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(psi), numpy.shape(theta), numpy.shape(phi), numpy.shape(dr1), numpy.shape(dr2), numpy.shape(dr3), numpy.shape(u1), numpy.shape(u2), numpy.shape(u3), numpy.shape(u4), numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (12,))
     out[..., 0] = _c13 + _c19
     out[..., 1] = -_c0*_c18 + _c12*_c6
     out[..., 2] = _c13*_c4 + _c19*_c4 + _c7*dtheta + (I22*_c22 - I33*_c22 + L*_c20 - L*_c21)/I11
@@ -208,10 +216,12 @@ def state_derivative_batch(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1,
     return out
 
 
-def attitude_drift_scalar(dpsi, dtheta, dphi, psi, theta, phi, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+def attitude_drift_scalar(x, p):
     """Drift F(x) of the attitude state, Eq. (36). Output shape (6,).
 
-    Generated from ``derivations.state.model().F``; arguments in this order."""
+    Generated from ``derivations.state.model().F``. Arguments (floats): x = (dpsi, dtheta, dphi, psi, theta, phi); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    dpsi, dtheta, dphi, psi, theta, phi = x
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = cos(phi)
     _c1 = cos(theta)
     _c2 = 1/_c1
@@ -235,10 +245,12 @@ def attitude_drift_scalar(dpsi, dtheta, dphi, psi, theta, phi, m, g, I11, I22, I
     return array([_c13 + _c18, _c0*_c17 - _c12*_c4, _c13*_c7 + _c18*_c7 + _c5*dtheta + (I22*_c19 - I33*_c19)/I11, dpsi, dtheta, dphi])
 
 
-def attitude_drift_batch(dpsi, dtheta, dphi, psi, theta, phi, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+def attitude_drift_batch(x, p):
     """Drift F(x) of the attitude state, Eq. (36). Output shape (6,).
 
-    Generated from ``derivations.state.model().F``; arguments in this order."""
+    Generated from ``derivations.state.model().F``. Arguments (arrays that broadcast; sequences indexed first): x = (dpsi, dtheta, dphi, psi, theta, phi); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    dpsi, dtheta, dphi, psi, theta, phi = x
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = numpy.cos(phi)
     _c1 = numpy.cos(theta)
     _c2 = _c1**(-1.0)
@@ -259,7 +271,7 @@ def attitude_drift_batch(dpsi, dtheta, dphi, psi, theta, phi, m, g, I11, I22, I3
     _c17 = _c14*_c8 + _c14*dphi - _c15*dphi + (-I11*_c16*_c9 + I33*_c16*_c9)/I22
     _c18 = _c17*_c2*_c4
     _c19 = _c10*_c16
-    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(psi), numpy.shape(theta), numpy.shape(phi), numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (6,))
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(theta), numpy.shape(phi), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33)) + (6,))
     out[..., 0] = _c13 + _c18
     out[..., 1] = _c0*_c17 - _c12*_c4
     out[..., 2] = _c13*_c7 + _c18*_c7 + _c5*dtheta + (I22*_c19 - I33*_c19)/I11
@@ -269,10 +281,11 @@ def attitude_drift_batch(dpsi, dtheta, dphi, psi, theta, phi, m, g, I11, I22, I3
     return out
 
 
-def input_matrix_scalar(theta, phi, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+def input_matrix_scalar(theta, phi, p):
     """Input matrix B_G of Eq. (37) [1/(s^2 rpm^2)]. Output shape (6, 4).
 
-    Generated from ``derivations.state.model().B_G``; arguments in this order."""
+    Generated from ``derivations.state.model().B_G``. Arguments (floats): theta; phi; p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = cos(phi)
     _c1 = 1/I33
     _c2 = _c1/cos(theta)
@@ -293,10 +306,11 @@ def input_matrix_scalar(theta, phi, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, 
     return array([[_c3*kM1, _c6*_c8, -_c10*_c8, _c3*kM4], [-_c11*kM1, L*_c12*kF2 + _c11*kM2, _c11*kM3 - _c12*_c9, -_c11*kM4], [-_c13*kF1 + _c15*kM1, _c16*_c6, -_c10*_c16, _c13*kF4 + _c15*kM4], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]])
 
 
-def input_matrix_batch(theta, phi, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+def input_matrix_batch(theta, phi, p):
     """Input matrix B_G of Eq. (37) [1/(s^2 rpm^2)]. Output shape (6, 4).
 
-    Generated from ``derivations.state.model().B_G``; arguments in this order."""
+    Generated from ``derivations.state.model().B_G``. Arguments (arrays that broadcast; sequences indexed first): theta; phi; p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = numpy.cos(phi)
     _c1 = I33**(-1.0)
     _c2 = _c1/numpy.cos(theta)
@@ -314,7 +328,7 @@ def input_matrix_batch(theta, phi, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, k
     _c14 = _c1*numpy.tan(theta)
     _c15 = _c0*_c14
     _c16 = _c14*_c7
-    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(theta), numpy.shape(phi), numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (6, 4))
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(theta), numpy.shape(phi), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (6, 4))
     out[..., 0, 0] = _c3*kM1
     out[..., 0, 1] = _c6*_c8
     out[..., 0, 2] = -_c10*_c8
@@ -342,10 +356,13 @@ def input_matrix_batch(theta, phi, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, k
     return out
 
 
-def state_jacobian_scalar(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3, u1, u2, u3, u4, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+def state_jacobian_scalar(x, u, p):
     """A = df/dx of the 12-state equation. Output shape (12, 12).
 
-    Generated from ``derivations.state.model().A``; arguments in this order."""
+    Generated from ``derivations.state.model().A``. Arguments (floats): x = (dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3 = x
+    u1, u2, u3, u4 = u
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = cos(theta)
     _c1 = sin(phi)
     _c2 = _c1*dphi
@@ -429,10 +446,13 @@ def state_jacobian_scalar(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, 
     return array([[_c18 + _c29, _c32 + _c35, _c37 + _c40, 0, _c47*_c49 + _c49*_c52 + _c54 + _c56, _c59 + _c62 + _c63 - _c64, 0, 0, 0, 0, 0, 0], [-_c1*_c15 + _c27*_c4, -_c1*_c34 + _c31*_c4, -_c1*_c36 + _c39*_c4, 0, -_c1*_c53 + _c4*_c55, -_c1*_c61 + _c4*_c58 - _c65, 0, 0, 0, 0, 0, 0], [_c0*dtheta + _c18*_c3 + _c29*_c3 + _c66*(_c13*_c67 - _c26*_c68 + _c60*_c68 - _c67*_c69), _c11 + _c3*_c32 + _c3*_c35 + _c66*(I22*_c25*_c4 + I33*_c1*_c12 - _c1*_c13 - _c26*_c4), _c3*_c37 + _c3*_c40, 0, _c3*_c54 + _c3*_c56 + _c47*_c70 + _c52*_c70 + _c65 + _c66*(I33*_c1*_c25*_c3*dpsi + I33*_c12*_c3*_c4*dpsi - _c13*_c33 - _c30*_c60) - _c7*dtheta, _c3*_c59 + _c3*_c62 + _c3*_c63 - _c3*_c64 + _c66*(I22*_c71 - I33*_c71 + _c13*_c57 - _c57*_c69), 0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1], [0, 0, 0, _c76*(-_c3*_c75 + _c73), _c77*_c78, _c76*(-_c3*_c73 + _c4*_c74), 0, 0, 0, 0, 0, 0], [0, 0, 0, _c76*(_c3*_c77 + _c79), _c75*_c78, _c76*(-_c3*_c79 - _c77), 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, -_c3*_c4*_c76, -_c68*_c76, 0, 0, 0, 0, 0, 0]])
 
 
-def state_jacobian_batch(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3, u1, u2, u3, u4, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+def state_jacobian_batch(x, u, p):
     """A = df/dx of the 12-state equation. Output shape (12, 12).
 
-    Generated from ``derivations.state.model().A``; arguments in this order."""
+    Generated from ``derivations.state.model().A``. Arguments (arrays that broadcast; sequences indexed first): x = (dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3 = x
+    u1, u2, u3, u4 = u
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = numpy.cos(theta)
     _c1 = numpy.sin(phi)
     _c2 = _c1*dphi
@@ -513,7 +533,7 @@ def state_jacobian_batch(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, d
     _c77 = _c4*_c72
     _c78 = _c0*_c76
     _c79 = _c1*_c74
-    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(psi), numpy.shape(theta), numpy.shape(phi), numpy.shape(r1), numpy.shape(r2), numpy.shape(r3), numpy.shape(dr1), numpy.shape(dr2), numpy.shape(dr3), numpy.shape(u1), numpy.shape(u2), numpy.shape(u3), numpy.shape(u4), numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (12, 12))
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(psi), numpy.shape(theta), numpy.shape(phi), numpy.shape(u1), numpy.shape(u2), numpy.shape(u3), numpy.shape(u4), numpy.shape(m), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (12, 12))
     out[..., 0, 0] = _c18 + _c29
     out[..., 0, 1] = _c32 + _c35
     out[..., 0, 2] = _c37 + _c40
@@ -661,10 +681,13 @@ def state_jacobian_batch(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, d
     return out
 
 
-def input_jacobian_scalar(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3, u1, u2, u3, u4, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+def input_jacobian_scalar(x, u, p):
     """B = df/du of the 12-state equation. Output shape (12, 4).
 
-    Generated from ``derivations.state.model().B``; arguments in this order."""
+    Generated from ``derivations.state.model().B``. Arguments (floats): x = (dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3 = x
+    u1, u2, u3, u4 = u
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = cos(phi)
     _c1 = 1/I33
     _c2 = cos(theta)
@@ -692,10 +715,13 @@ def input_jacobian_scalar(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, 
     return array([[_c5*kM1, L*_c3*_c6*_c7*kF2 - _c5*kM2, -_c5*kM3 - _c9, _c5*kM4], [-_c10*kM1, _c10*kM2 + _c11*_c8, _c10*kM3 - _c12*_c8, -_c10*kM4], [-_c13*kF1 + _c16*kM1, L*_c14*_c3*_c6*_c7*kF2 - _c16*kM2, -_c14*_c9 - _c16*kM3, _c13*kF4 + _c16*kM4], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0], [_c20*kF1, _c20*kF2, _c20*kF3, _c20*kF4], [_c21*kF1, _c21*kF2, _c21*kF3, _c21*kF4], [_c23*kF1, _c11*_c22, _c12*_c22, _c23*kF4]])
 
 
-def input_jacobian_batch(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3, u1, u2, u3, u4, m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+def input_jacobian_batch(x, u, p):
     """B = df/du of the 12-state equation. Output shape (12, 4).
 
-    Generated from ``derivations.state.model().B``; arguments in this order."""
+    Generated from ``derivations.state.model().B``. Arguments (arrays that broadcast; sequences indexed first): x = (dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3 = x
+    u1, u2, u3, u4 = u
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = numpy.cos(phi)
     _c1 = I33**(-1.0)
     _c2 = numpy.cos(theta)
@@ -720,7 +746,7 @@ def input_jacobian_batch(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, d
     _c21 = _c17*(_c0*_c14*_c18 - _c19*_c6)
     _c22 = _c17*_c2
     _c23 = _c0*_c22
-    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(dpsi), numpy.shape(dtheta), numpy.shape(dphi), numpy.shape(psi), numpy.shape(theta), numpy.shape(phi), numpy.shape(r1), numpy.shape(r2), numpy.shape(r3), numpy.shape(dr1), numpy.shape(dr2), numpy.shape(dr3), numpy.shape(u1), numpy.shape(u2), numpy.shape(u3), numpy.shape(u4), numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (12, 4))
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(psi), numpy.shape(theta), numpy.shape(phi), numpy.shape(m), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (12, 4))
     out[..., 0, 0] = _c5*kM1
     out[..., 0, 1] = L*_c3*_c6*_c7*kF2 - _c5*kM2
     out[..., 0, 2] = -_c5*kM3 - _c9
@@ -772,10 +798,11 @@ def input_jacobian_batch(dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, d
     return out
 
 
-def hover_input_scalar(m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+def hover_input_scalar(p):
     """Motor speeds squared u0 [rpm^2] with zero torque and thrust m g. Output shape (4,).
 
-    Generated from ``derivations.state.hover_input``; arguments in this order."""
+    Generated from ``derivations.state.hover_input``. Arguments (floats): p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = kF2*kM3
     _c1 = kF3*kM2
     _c2 = kF1*kM4
@@ -788,10 +815,11 @@ def hover_input_scalar(m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3
     return array([_c7*kF4, _c8*kF3, _c8*kF2, _c7*kF1])
 
 
-def hover_input_batch(m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4):
+def hover_input_batch(p):
     """Motor speeds squared u0 [rpm^2] with zero torque and thrust m g. Output shape (4,).
 
-    Generated from ``derivations.state.hover_input``; arguments in this order."""
+    Generated from ``derivations.state.hover_input``. Arguments (arrays that broadcast; sequences indexed first): p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = kF2*kM3
     _c1 = kF3*kM2
     _c2 = kF1*kM4
@@ -801,7 +829,7 @@ def hover_input_batch(m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3,
     _c6 = (1/2)*g*m/(_c0*_c4 + _c1*_c4 + _c2*_c3 + _c3*_c5)
     _c7 = _c6*(_c0 + _c1)
     _c8 = _c6*(_c2 + _c5)
-    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(m), numpy.shape(g), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (4,))
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(m), numpy.shape(g), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (4,))
     out[..., 0] = _c7*kF4
     out[..., 1] = _c8*kF3
     out[..., 2] = _c8*kF2

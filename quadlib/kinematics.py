@@ -84,8 +84,8 @@ def body_rates(x):
     """
     x = state_array("x", x)
     if x.ndim == 1:
-        return gen.body_rates_scalar(*x[:6].tolist())
-    return gen.body_rates_batch(*(x[..., k] for k in range(6)))
+        return gen.body_rates_scalar(x[:6].tolist())
+    return gen.body_rates_batch(np.moveaxis(x[..., :6], -1, 0))
 
 
 def rate_matrix(theta, phi):

@@ -9,7 +9,7 @@ The first six entries are the paper's attitude state of Eq. (33). Input ``u``, s
 the squared motor speeds ``u_i = omega_Mi^2`` [rpm^2] of Eq. (35).
 """
 
-import math
+from math import cos
 from collections.abc import Mapping
 from dataclasses import replace
 
@@ -62,19 +62,29 @@ def _gimbal_error(theta):
     )
 
 
+_F64 = np.dtype(np.float64)
+_S12, _S4 = (12,), (4,)
+
+
 def _vector(name, value, n):
     """``value`` as a list of n floats, checked finite; fast for a float ndarray of shape (n,)."""
-    if type(value) is np.ndarray and value.shape == (n,) and value.dtype == np.float64:
+    if type(value) is np.ndarray and value.dtype is _F64 and value.shape == (n,):
         xs = value.tolist()
     else:
         arr = finite_array(name, value)
         if arr.shape != (n,):
             raise ValueError(f"{name} must have shape ({n},), got shape {arr.shape}")
-        xs = arr.tolist()
+        return arr.tolist()
     s = sum(xs)
-    if s - s != 0.0 and not np.isfinite(xs).all():  # NaN or inf somewhere
+    if s - s != 0.0 and not np.isfinite(value).all():  # only a NaN or inf makes s - s nonzero
         raise ValueError(f"{name} must be finite (no NaN or inf), got {value!r}")
     return xs
+
+
+def _is_batch(x, u):
+    return (type(x) is np.ndarray and x.ndim > 1) or (type(u) is np.ndarray and u.ndim > 1) or (
+        type(x) is not np.ndarray and np.ndim(x) > 1
+    )
 
 
 def state_derivative(t, x, u, params=PAPER_PARAMS):
@@ -123,16 +133,28 @@ def state_derivative(t, x, u, params=PAPER_PARAMS):
     >>> bool(np.allclose(state_derivative(0.0, hover_state(), hover_input()), 0.0, atol=1e-12))
     True
     """
-    p = _params(params)
-    if type(x) is np.ndarray and x.ndim > 1 or np.ndim(u) > 1:
+    p = params if type(params) is QuadParams else _params(params)
+    # Fast path: float ndarrays of the right shape, as solve_ivp passes them.
+    if type(x) is np.ndarray and x.shape == _S12 and x.dtype is _F64:
+        xs = x.tolist()
+    elif _is_batch(x, u):
         return _state_derivative_batch(x, u, p)
-    xs = _vector("x", x, 12)
-    us = _vector("u", u, 4)
+    else:
+        xs = _vector("x", x, 12)
+    if type(u) is np.ndarray and u.shape == _S4 and u.dtype is _F64:
+        us = u.tolist()
+    elif _is_batch(x, u):
+        return _state_derivative_batch(x, u, p)
+    else:
+        us = _vector("u", u, 4)
+    s = sum(xs) + sum(us)
+    if s - s != 0.0:  # a NaN or inf somewhere (or an overflowing sum, which _vector lets pass)
+        xs, us = _vector("x", x, 12), _vector("u", u, 4)
     if min(us) < 0.0:
         raise ValueError(f"u holds squared motor speeds [rpm^2] and must be non-negative, got {u!r}")
-    if abs(math.cos(xs[4])) < COS_THETA_MIN:
+    if abs(cos(xs[4])) < COS_THETA_MIN:
         raise _gimbal_error(xs[4])
-    return gen.state_derivative_scalar(*xs, *us, *p._args)
+    return gen.state_derivative_scalar(xs, us, p._args)
 
 
 def _state_derivative_batch(x, u, p):
@@ -143,7 +165,7 @@ def _state_derivative_batch(x, u, p):
     if (u < 0).any():
         raise ValueError("u holds squared motor speeds [rpm^2] and must be non-negative")
     _check_gimbal(x[..., 4])
-    return gen.state_derivative_batch(*np.moveaxis(x, -1, 0), *np.moveaxis(u, -1, 0), *p._args)
+    return gen.state_derivative_batch(np.moveaxis(x, -1, 0), np.moveaxis(u, -1, 0), p._args)
 
 
 def _check_gimbal(theta):
@@ -187,8 +209,8 @@ def drift(x, params=PAPER_PARAMS):
     x = state_array("x", x)
     _check_gimbal(x[..., 4])
     if x.ndim == 1:
-        return gen.attitude_drift_scalar(*x[:6].tolist(), *p._args)
-    return gen.attitude_drift_batch(*(x[..., k] for k in range(6)), *p._args)
+        return gen.attitude_drift_scalar(x[:6].tolist(), p._args)
+    return gen.attitude_drift_batch(np.moveaxis(x[..., :6], -1, 0), p._args)
 
 
 def input_matrix(x, params=PAPER_PARAMS):
@@ -227,8 +249,8 @@ def input_matrix(x, params=PAPER_PARAMS):
     x = state_array("x", x)
     _check_gimbal(x[..., 4])
     if x.ndim == 1:
-        return gen.input_matrix_scalar(float(x[4]), float(x[5]), *p._args)
-    return gen.input_matrix_batch(x[..., 4], x[..., 5], *p._args)
+        return gen.input_matrix_scalar(float(x[4]), float(x[5]), p._args)
+    return gen.input_matrix_batch(x[..., 4], x[..., 5], p._args)
 
 
 def hover_input(params=PAPER_PARAMS):
@@ -254,7 +276,7 @@ def hover_input(params=PAPER_PARAMS):
     >>> np.sqrt(hover_input()).round(1).tolist()  # rpm
     [4762.5, 4762.5, 4762.5, 4762.5]
     """
-    return gen.hover_input_scalar(*_params(params)._args)
+    return gen.hover_input_scalar(_params(params)._args)
 
 
 def hover_state(altitude=HOVER_ALTITUDE):
@@ -311,7 +333,6 @@ def linearize(params=PAPER_PARAMS, x0=None, u0=None):
     us = _vector("u0", hover_input(p) if u0 is None else u0, 4)
     if min(us) < 0.0:
         raise ValueError(f"u0 holds squared motor speeds [rpm^2] and must be non-negative, got {u0!r}")
-    if abs(math.cos(xs[4])) < COS_THETA_MIN:
+    if abs(cos(xs[4])) < COS_THETA_MIN:
         raise _gimbal_error(xs[4])
-    args = (*xs, *us, *p._args)
-    return gen.state_jacobian_scalar(*args), gen.input_jacobian_scalar(*args)
+    return gen.state_jacobian_scalar(xs, us, p._args), gen.input_jacobian_scalar(xs, us, p._args)

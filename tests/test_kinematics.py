@@ -16,7 +16,7 @@ angle = st.floats(min_value=-10.0, max_value=10.0, allow_nan=False)
 
 def lambdified(name):
     spec = SPECS[name]
-    return sp.lambdify(spec.args, spec.expr, modules="mpmath")
+    return sp.lambdify(spec.flat_args, spec.expr, modules="mpmath")
 
 
 def random_states(rng, n):

@@ -39,7 +39,7 @@ def random_params(rng):
 
 def lambdified(name):
     spec = SPECS[name]
-    return sp.lambdify(spec.args, spec.expr, modules="numpy", cse=False)
+    return sp.lambdify(spec.flat_args, spec.expr, modules="numpy", cse=False)
 
 
 @pytest.mark.parametrize("name", ["state_derivative", "state_jacobian", "input_jacobian"])
@@ -77,7 +77,7 @@ def test_drift_and_input_matrix_rebuild_the_attitude_rows(rng):
 
 
 def test_input_matrix_equals_printed_eqs_37_to_41(rng):
-    printed = sp.lambdify((THETA, PHI, *SPECS["input_matrix"].args[2:]), paper.eq37_B_G(THETA, PHI))
+    printed = sp.lambdify(SPECS["input_matrix"].flat_args, paper.eq37_B_G(THETA, PHI))
     for _ in range(30):
         th, ph = rng.uniform(-1.4, 1.4), rng.uniform(-np.pi, np.pi)
         p = random_params(rng)

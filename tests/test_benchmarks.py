@@ -1,0 +1,28 @@
+"""The benchmark baseline computes the same equations as quadlib (so the speed ratio is fair)."""
+
+import importlib.util
+
+import numpy as np
+
+import quadlib
+
+from .conftest import ROOT
+
+
+def load(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_handwritten_baseline_equals_quadlib(rng):
+    hand = load("handwritten")
+    for _ in range(100):
+        x = rng.normal(size=12)
+        x[4] = rng.uniform(-1.4, 1.4)
+        u = quadlib.hover_input() * rng.uniform(0, 2, 4)
+        np.testing.assert_allclose(
+            hand.state_derivative(0.0, x, u, quadlib.PAPER_PARAMS), quadlib.state_derivative(0.0, x, u),
+            rtol=1e-11, atol=1e-11,
+        )
