@@ -9,15 +9,14 @@ import sympy as sp
 from . import angular_velocity as av
 from . import euler, frames, lagrange
 from .symbols import (
+    DPHI,
+    DPSI,
+    DTHETA,
     INPUTS,
     STATE,
-    I11,
-    I22,
-    I33,
     L,
     angle_accels,
     angle_rates,
-    angles,
     g,
     kF,
     kM,
@@ -41,6 +40,10 @@ __all__ = [
     "hover_input",
     "Model",
     "model",
+    "collect_rates",
+    "hover_point",
+    "hover_linearization",
+    "input_term_at",
 ]
 
 
@@ -138,5 +141,27 @@ def model():
     )
 
 
-# Names used only so that linters see the symbols imported for documentation purposes.
-_ = (I11, I22, I33, angles)
+def collect_rates(expr):
+    """Write an expression quadratic in the angle rates as a sum over rate products, each
+    coefficient factored: the readable form of f_psi, f_theta, f_phi. For display only."""
+    rates = [DPSI, DTHETA, DPHI]
+    products = [a * b for i, a in enumerate(rates) for b in rates[i:]]
+    terms = sp.collect(sp.expand(expr), products, evaluate=False)
+    return sp.Add(*(sp.factor(sp.trigsimp(c)) * k for k, c in terms.items()))
+
+
+def hover_point(altitude=sp.Symbol("h", positive=True)):
+    """The hover state x0 (level, at rest, at r = (0, 0, altitude)) as a substitution dict."""
+    values = [0, 0, 0, 0, 0, 0, 0, 0, altitude, 0, 0, 0]
+    return dict(zip(STATE, values))
+
+
+def input_term_at(M, u_value):
+    """G(x, u) = B_G(x) u for a given input, simplified; zero for every x at the hover input."""
+    return (M.B_G * sp.Matrix(u_value)).applyfunc(sp.simplify)
+
+
+def hover_linearization(M):
+    """A = df/dx and B = df/du at hover, (x0, u0), simplified: the 12-state version of Eq. (38)."""
+    at = {**hover_point(), **dict(zip(INPUTS, M.u0))}
+    return M.A.xreplace(at).applyfunc(sp.simplify), M.B.xreplace(at).applyfunc(sp.simplify)
