@@ -4,9 +4,36 @@
 import sympy as sp
 from sympy.physics.vector import vlatex
 
-from .symbols import phi, psi, theta
+from .symbols import (
+    DPHI,
+    DPSI,
+    DTHETA,
+    PHI,
+    PSI,
+    THETA,
+    I11,
+    I22,
+    I33,
+    kF,
+    kM,
+    phi,
+    psi,
+    t,
+    theta,
+)
 
-__all__ = ["abbreviate", "latex", "matrix_equation", "vector_equation"]
+__all__ = ["abbreviate", "latex", "matrix_equation", "vector_equation", "sum_lines"]
+
+# Plain state symbols back to functions of time, so that rates print with dots.
+_PLAIN_TO_TIME = {
+    PSI: psi, THETA: theta, PHI: phi,
+    DPSI: psi.diff(t), DTHETA: theta.diff(t), DPHI: phi.diff(t),
+}
+_NAMES_TEX = {
+    **{k: f"k_{{F{i}}}" for i, k in enumerate(kF, 1)},
+    **{k: f"k_{{M{i}}}" for i, k in enumerate(kM, 1)},
+    I11: "I_{11}", I22: "I_{22}", I33: "I_{33}",
+}
 
 _NAMES = {psi: r"\psi", theta: r"\theta", phi: r"\phi"}
 
@@ -27,8 +54,9 @@ def abbreviate(expr):
 
 
 def latex(expr):
-    """vlatex (dots for time derivatives) of the abbreviated expression."""
-    return vlatex(abbreviate(expr))
+    """vlatex (dots for time derivatives) of the abbreviated expression, with k_{F1}, I_{11}, ..."""
+    expr = sp.sympify(expr).xreplace(_PLAIN_TO_TIME)
+    return vlatex(abbreviate(expr), symbol_names=_NAMES_TEX)
 
 
 def matrix_equation(lhs, M):
@@ -47,4 +75,17 @@ def vector_equation(lhs, components, basis):
         body = latex(c)
         term = rf"\left({body}\right) {b}" if isinstance(c, sp.Add) else rf"{body}\, {b}"
         rows.append(f"{lhs} &= {term}" if k == 0 else f"&{sign} {term}")
+    return r"\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}"
+
+
+def sum_lines(lhs, expr):
+    """``lhs = term_1 + term_2 + ...`` with one term of the sum per line (an aligned block)."""
+    terms = sp.Add.make_args(sp.sympify(expr))
+    rows = []
+    for k, term in enumerate(terms):
+        sign = "+"
+        if k > 0 and term.could_extract_minus_sign():
+            sign, term = "-", -term
+        body = latex(term)
+        rows.append(f"{lhs} &= {body}" if k == 0 else f"&\\quad {sign} {body}")
     return r"\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}"
