@@ -58,7 +58,9 @@ def specs():
     from . import angular_velocity as av
     from . import frames
     from .state import model
-    from .symbols import ATTITUDE_STATE, INPUTS, PARAMS, PHI, PSI, STATE, THETA, angle_rates, phi, psi, theta
+    from . import euler
+    from .symbols import ATTITUDE_STATE, INPUTS, OMEGA, PARAMS, PHI, PSI, STATE, THETA, angle_rates, phi, psi, theta
+    from .symbols import L, kF, kM, u
     from .symbols import to_state_symbols
 
     M = model()
@@ -124,6 +126,15 @@ def specs():
             M.B,
             "B = df/du of the 12-state equation. Output shape (12, 4).",
             "derivations.state.model().B",
+        ),
+        Spec(
+            "rigid_body_acceleration",
+            (("w", OMEGA), ("u", INPUTS), ("p", PARAMS)),
+            euler.angular_acceleration_from_torque(
+                euler.principal_inertia(), sp.Matrix(OMEGA), euler.body_torque(L, *euler.rotor_forces(kF, kM, u))
+            ),
+            "Body angular acceleration dOmega/dt from Euler's equation (29) [rad/s^2]. Output shape (3,).",
+            "derivations.euler.angular_acceleration_from_torque",
         ),
         Spec(
             "hover_input",

@@ -19,6 +19,7 @@ __all__ = [
     "rotor_forces",
     "body_torque",
     "total_thrust",
+    "angular_acceleration_from_torque",
 ]
 
 
@@ -93,3 +94,13 @@ def body_torque(L, F, M):
 def total_thrust(F):
     """The sum of the rotor thrusts; it acts along +E_3."""
     return sp.Add(*F)
+
+
+def angular_acceleration_from_torque(I, Omega, T):
+    """dOmega/dt = I^-1 (T - Omega x I Omega): Euler's equation solved for the body acceleration.
+
+    With Omega as three plain symbols this is the attitude dynamics of the rotation-matrix
+    formulation (dR/dt = R [Omega]_x), which has no gimbal lock.
+    """
+    I_inv = sp.diag(*[1 / I[k, k] for k in range(3)])
+    return I_inv * (T - Omega.cross(I * Omega))

@@ -68,6 +68,10 @@ DDR1, DDR2, DDR3 = sp.symbols("ddr1 ddr2 ddr3", real=True)
 #: The 12-state of the book: Eq. (33) followed by position [m] and velocity [m/s].
 STATE = ATTITUDE_STATE + (R1, R2, R3, DR1, DR2, DR3)
 
+#: Body angular velocity components (Omega_1, Omega_2, Omega_3) as plain symbols [rad/s], for
+#: the rotation-matrix form of the equations, which has no Euler angles.
+OMEGA = sp.symbols("Omega1:4", real=True)
+
 #: Eq. (35): the squared motor speeds u_i = omega_Mi^2 [rpm^2].
 u = sp.symbols("u1:5", nonnegative=True)
 INPUTS = u

@@ -1,7 +1,7 @@
 # quadlib: the numeric quadcopter model of the book, generated from its sympy derivations.
 """Quadcopter dynamics and control from Isogai et al.'s Arnold-operator model."""
 
-from .kinematics import body_rates, rate_matrix, rotation_matrix
+from .kinematics import body_rates, euler_angles, rate_matrix, rotation_matrix
 from .model import (
     COS_THETA_MIN,
     HOVER_ALTITUDE,
@@ -14,12 +14,25 @@ from .model import (
     state_derivative,
 )
 from .params import PAPER_PARAMS, QuadParams
+from .simulate import (
+    PAPER_MOTOR_RPM,
+    PAPER_T_SPAN,
+    PAPER_X0,
+    SIMULATION_COS_THETA_MIN,
+    BatchResult,
+    RotationMatrixResult,
+    SimulationResult,
+    simulate,
+    simulate_batch,
+    simulate_rotation_matrix,
+)
 from .units import rad_s_to_rpm, rpm_to_rad_s
 
 __all__ = [
     "rotation_matrix",
     "body_rates",
     "rate_matrix",
+    "euler_angles",
     "QuadParams",
     "PAPER_PARAMS",
     "state_derivative",
@@ -33,6 +46,16 @@ __all__ = [
     "HOVER_ALTITUDE",
     "rpm_to_rad_s",
     "rad_s_to_rpm",
+    "simulate",
+    "simulate_rotation_matrix",
+    "simulate_batch",
+    "SimulationResult",
+    "RotationMatrixResult",
+    "BatchResult",
+    "PAPER_X0",
+    "PAPER_MOTOR_RPM",
+    "PAPER_T_SPAN",
+    "SIMULATION_COS_THETA_MIN",
 ]
 
 __version__ = "0.1.0"

@@ -24,6 +24,8 @@ __all__ = [
     "state_jacobian_batch",
     "input_jacobian_scalar",
     "input_jacobian_batch",
+    "rigid_body_acceleration_scalar",
+    "rigid_body_acceleration_batch",
     "hover_input_scalar",
     "hover_input_batch",
 ]
@@ -795,6 +797,34 @@ def input_jacobian_batch(x, u, p):
     out[..., 11, 1] = _c11*_c22
     out[..., 11, 2] = _c12*_c22
     out[..., 11, 3] = _c23*kF4
+    return out
+
+
+def rigid_body_acceleration_scalar(w, u, p):
+    """Body angular acceleration dOmega/dt from Euler's equation (29) [rad/s^2]. Output shape (3,).
+
+    Generated from ``derivations.euler.angular_acceleration_from_torque``. Arguments (floats): w = (Omega1, Omega2, Omega3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Omega1, Omega2, Omega3 = w
+    u1, u2, u3, u4 = u
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
+    _c0 = Omega2*Omega3
+    _c1 = Omega1*Omega2
+    return array([(I22*_c0 - I33*_c0 - L*kF1*u1 + L*kF4*u4)/I11, (-I11*Omega1*Omega3 + I33*Omega1*Omega3 + L*kF2*u2 - L*kF3*u3)/I22, (I11*_c1 - I22*_c1 + kM1*u1 - kM2*u2 - kM3*u3 + kM4*u4)/I33])
+
+
+def rigid_body_acceleration_batch(w, u, p):
+    """Body angular acceleration dOmega/dt from Euler's equation (29) [rad/s^2]. Output shape (3,).
+
+    Generated from ``derivations.euler.angular_acceleration_from_torque``. Arguments (arrays that broadcast; sequences indexed first): w = (Omega1, Omega2, Omega3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Omega1, Omega2, Omega3 = w
+    u1, u2, u3, u4 = u
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
+    _c0 = Omega2*Omega3
+    _c1 = Omega1*Omega2
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(Omega1), numpy.shape(Omega2), numpy.shape(Omega3), numpy.shape(u1), numpy.shape(u2), numpy.shape(u3), numpy.shape(u4), numpy.shape(I11), numpy.shape(I22), numpy.shape(I33), numpy.shape(L), numpy.shape(kF1), numpy.shape(kF2), numpy.shape(kF3), numpy.shape(kF4), numpy.shape(kM1), numpy.shape(kM2), numpy.shape(kM3), numpy.shape(kM4)) + (3,))
+    out[..., 0] = (I22*_c0 - I33*_c0 - L*kF1*u1 + L*kF4*u4)/I11
+    out[..., 1] = (-I11*Omega1*Omega3 + I33*Omega1*Omega3 + L*kF2*u2 - L*kF3*u3)/I22
+    out[..., 2] = (I11*_c1 - I22*_c1 + kM1*u1 - kM2*u2 - kM3*u3 + kM4*u4)/I33
     return out
 
 

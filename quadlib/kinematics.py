@@ -6,7 +6,7 @@ import numpy as np
 from . import _generated as gen
 from ._validate import finite_array, state_array
 
-__all__ = ["rotation_matrix", "body_rates", "rate_matrix"]
+__all__ = ["rotation_matrix", "body_rates", "rate_matrix", "euler_angles"]
 
 
 def rotation_matrix(psi, theta, phi):
@@ -122,3 +122,39 @@ def rate_matrix(theta, phi):
     if all(v.ndim == 0 for v in a):
         return gen.rate_matrix_scalar(float(a[0]), float(a[1]))
     return gen.rate_matrix_batch(*a)
+
+
+def euler_angles(B):
+    """The Tait-Bryan angles (psi, theta, phi) of a rotation matrix: the inverse of ``rotation_matrix``.
+
+    Parameters
+    ----------
+    B : array_like, shape (3, 3) or (..., 3, 3)
+        Rotation matrix (body to stationary components).
+
+    Returns
+    -------
+    angles : ndarray, shape (3,) or (..., 3)
+        ``(psi, theta, phi)`` [rad] with psi, phi in (-pi, pi] and theta in [-pi/2, pi/2]. At
+        theta = +-pi/2 only psi - phi (or psi + phi) is defined; the split returned there is
+        arbitrary.
+
+    Raises
+    ------
+    ValueError
+        If ``B`` has the wrong shape or is not finite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from quadlib import euler_angles, rotation_matrix
+    >>> np.allclose(euler_angles(rotation_matrix(0.3, -0.2, 1.1)), [0.3, -0.2, 1.1])
+    True
+    """
+    B = finite_array("B", B)
+    if B.ndim < 2 or B.shape[-2:] != (3, 3):
+        raise ValueError(f"B must have shape (..., 3, 3), got shape {B.shape}")
+    psi = np.arctan2(B[..., 1, 0], B[..., 0, 0])
+    theta = np.arctan2(-B[..., 2, 0], np.hypot(B[..., 2, 1], B[..., 2, 2]))
+    phi = np.arctan2(B[..., 2, 1], B[..., 2, 2])
+    return np.stack([psi, theta, phi], axis=-1)

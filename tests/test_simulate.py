@@ -1,0 +1,143 @@
+"""quadlib.simulate: against the rotation-matrix integrator, events, controllers, hover, bad input."""
+
+import numpy as np
+import pytest
+
+import quadlib
+from quadlib import PAPER_MOTOR_RPM, PAPER_T_SPAN, PAPER_X0, simulate, simulate_batch, simulate_rotation_matrix
+
+U_PAPER = np.array(PAPER_MOTOR_RPM) ** 2
+
+
+def test_paper_run_agrees_with_rotation_matrix_integration():
+    tight = dict(rtol=1e-11, atol=1e-11)
+    so3 = simulate_rotation_matrix(PAPER_X0, U_PAPER, PAPER_T_SPAN, **tight)
+    eul = simulate(PAPER_X0, U_PAPER, PAPER_T_SPAN, t_eval=so3.t, **tight)
+    assert so3.orthogonality_error < 1e-10
+    np.testing.assert_allclose(eul.angles, so3.angles, atol=1e-8)
+    np.testing.assert_allclose(eul.r, so3.r, atol=1e-8)
+    np.testing.assert_allclose(eul.Omega, so3.Omega, atol=1e-8)
+
+
+def test_paper_run_physics_signs():
+    res = simulate(PAPER_X0, U_PAPER, PAPER_T_SPAN)
+    assert res.theta[-1] > 0.5  # rotor 2 (on -E1) is faster: nose down, pitch grows positive
+    assert res.psi[-1] < 0  # unbalanced reaction moment of rotor 2
+    assert res.r[-1, 0] > 1.0  # tilted thrust pushes forward along e1
+    assert res.r[-1, 2] < 3.0  # sinks: 4760 rpm is below hover speed
+
+
+def test_early_motion_matches_the_linearised_model():
+    """For small t, theta = (1/2) (L kF (u2 - u3) / I22) t^2 exactly at leading order."""
+    p = quadlib.PAPER_PARAMS
+    t = np.linspace(0.0, 0.05, 6)
+    res = simulate(PAPER_X0, U_PAPER, (0.0, 0.05), t_eval=t, rtol=1e-12, atol=1e-14)
+    expected = 0.5 * p.L * p.kF[1] * (U_PAPER[1] - U_PAPER[2]) / p.I22 * t**2
+    np.testing.assert_allclose(res.theta, expected, rtol=2e-3, atol=1e-15)
+
+
+def test_ground_contact_event():
+    x0 = PAPER_X0.copy()
+    res = simulate(x0, np.zeros(4), (0.0, 5.0), stop_at_ground=True)
+    expected = np.sqrt(2 * 3.0 / quadlib.PAPER_PARAMS.g)
+    assert res.crash_time == pytest.approx(expected, rel=1e-9)
+    assert res.status == 1
+    assert res.t[-1] == pytest.approx(expected, rel=1e-9)
+    assert res.r[-1, 2] == pytest.approx(0.0, abs=1e-9)
+    assert simulate(x0, np.zeros(4), (0.0, 0.5), stop_at_ground=True).crash_time is None
+    assert simulate(x0, np.zeros(4), (0.0, 1.0)).crash_time is None
+
+
+def test_constant_hover_input_stays_put():
+    res = simulate(PAPER_X0, quadlib.hover_input(), (0.0, 10.0))
+    np.testing.assert_allclose(res.x, np.broadcast_to(PAPER_X0, res.x.shape), atol=1e-12)
+
+
+def test_callable_controller_is_called_with_t_and_x():
+    u0 = quadlib.hover_input()
+    p = quadlib.PAPER_PARAMS
+    calls = []
+
+    def altitude_hold(t, x):  # a PD loop on r3 through total thrust only
+        calls.append(t)
+        thrust = p.m * (p.g - 4.0 * (x[8] - 3.0) - 3.0 * x[11])
+        return np.full(4, thrust / (4 * p.kF[0]))
+
+    x0 = PAPER_X0.copy()
+    x0[8] = 2.0
+    res = simulate(x0, altitude_hold, (0.0, 10.0))
+    assert calls and res.r[-1, 2] == pytest.approx(3.0, abs=1e-3)
+    np.testing.assert_allclose(res.x[-1, 9:], 0.0, atol=1e-3)
+    assert np.abs(res.x[:, :6]).max() < 1e-12 and np.allclose(u0, altitude_hold(0, PAPER_X0))
+
+
+def test_gimbal_lock_is_reported_with_time_and_remedy():
+    x0 = PAPER_X0.copy()
+    x0[1] = 2.0  # pitch rate 2 rad/s: theta passes pi/2 near t = 0.785 s
+    with pytest.raises(quadlib.GimbalLockError, match=r"t = 0\.78.*simulate_rotation_matrix"):
+        simulate(x0, quadlib.hover_input(), (0.0, 2.0))
+    so3 = simulate_rotation_matrix(x0, quadlib.hover_input(), (0.0, 2.0))
+    assert so3.status == 0 and so3.orthogonality_error < 1e-8
+    x0[4] = np.pi / 2
+    with pytest.raises(quadlib.GimbalLockError, match="x0 starts at gimbal lock"):
+        simulate(x0, quadlib.hover_input(), (0.0, 1.0))
+
+
+def test_batch_rk4_agrees_with_solve_ivp(rng):
+    x0 = np.tile(PAPER_X0, (5, 1))
+    x0[:, :3] += rng.normal(scale=0.05, size=(5, 3))
+    res = simulate_batch(x0, U_PAPER, (0.0, 1.0), dt=1e-3, save_every=100)
+    assert res.x.shape == (11, 5, 12)
+    np.testing.assert_allclose(res.t, np.linspace(0, 1, 11), atol=1e-12)
+    for i in range(5):
+        ref = simulate(x0[i], U_PAPER, (0.0, 1.0), t_eval=res.t, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(res.x[:, i], ref.x, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(x0=np.full(12, np.nan)), "x0"),
+        (dict(x0=np.zeros(11)), "x0"),
+        (dict(u=[1.0, 2.0, np.inf, 1.0]), "u"),
+        (dict(u=[1.0, -2.0, 1.0, 1.0]), "non-negative"),
+        (dict(u=np.ones(3)), "u"),
+        (dict(t_span=(3.0, 0.0)), "t_span"),
+        (dict(t_span=(1.0, 1.0)), "t_span"),
+        (dict(t_span=(0.0, np.inf)), "t_span"),
+        (dict(t_span=3.0), "t_span"),
+        (dict(t_eval=[0.0, 5.0]), "t_eval"),
+        (dict(t_eval=[0.2, 0.1]), "t_eval"),
+        (dict(rtol=-1.0), "rtol"),
+        (dict(u=lambda t, x: np.array([1.0, 1.0, np.nan, 1.0])), r"u\(t, x\) at t = 0 s"),
+        (dict(u=lambda t, x: -np.ones(4)), "non-negative"),
+        (dict(u=lambda t, x: np.ones(5)), r"u\(t, x\)"),
+    ],
+)
+def test_bad_input_raises_value_error(kwargs, match):
+    args = dict(x0=PAPER_X0, u=U_PAPER, t_span=(0.0, 1.0))
+    args.update(kwargs)
+    x0, u, t_span = args.pop("x0"), args.pop("u"), args.pop("t_span")
+    with pytest.raises(ValueError, match=match):
+        simulate(x0, u, t_span, **args)
+
+
+def test_batch_bad_input():
+    with pytest.raises(ValueError, match="x0"):
+        simulate_batch(np.zeros(12), U_PAPER, (0, 1))
+    with pytest.raises(ValueError, match="dt"):
+        simulate_batch(np.zeros((2, 12)), U_PAPER, (0, 1), dt=0.0)
+    with pytest.raises(ValueError, match="u"):
+        simulate_batch(np.zeros((2, 12)), np.ones((3, 4)), (0, 1))
+
+
+def test_paper_constants_are_read_only():
+    with pytest.raises(ValueError):
+        PAPER_X0[0] = 1.0
+    assert PAPER_X0[8] == 3.0 and PAPER_MOTOR_RPM == (4760.0, 4770.0, 4760.0, 4760.0)
+
+
+def test_euler_angles_inverts_rotation_matrix(rng):
+    a = rng.uniform([-np.pi, -1.5, -np.pi], [np.pi, 1.5, np.pi], size=(200, 3))
+    B = quadlib.rotation_matrix(a[:, 0], a[:, 1], a[:, 2])
+    np.testing.assert_allclose(quadlib.euler_angles(B), a, atol=1e-12)
