@@ -137,6 +137,13 @@ def specs():
             "derivations.euler.angular_acceleration_from_torque",
         ),
         Spec(
+            "rotor_layout",
+            (("p", PARAMS),),
+            sp.Matrix([[*r.T, s] for r, s in zip(euler.rotor_positions(L), euler.ROTOR_SPIN)]),
+            "Rotor positions on the body axes [m] (columns 0-2) and spin signs (column 3). Output shape (4, 4).",
+            "derivations.euler.rotor_positions and ROTOR_SPIN",
+        ),
+        Spec(
             "hover_input",
             (("p", PARAMS),),
             M.u0,

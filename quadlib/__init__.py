@@ -13,7 +13,7 @@ from .model import (
     linearize,
     state_derivative,
 )
-from .params import PAPER_PARAMS, QuadParams
+from .params import PAPER_PARAMS, QuadParams, rotor_layout
 from .simulate import (
     PAPER_MOTOR_RPM,
     PAPER_T_SPAN,
@@ -25,6 +25,7 @@ from .simulate import (
     simulate,
     simulate_batch,
     simulate_rotation_matrix,
+    simulate_two_stage,
 )
 from .units import rad_s_to_rpm, rpm_to_rad_s
 
@@ -35,6 +36,7 @@ __all__ = [
     "euler_angles",
     "QuadParams",
     "PAPER_PARAMS",
+    "rotor_layout",
     "state_derivative",
     "drift",
     "input_matrix",
@@ -49,6 +51,7 @@ __all__ = [
     "simulate",
     "simulate_rotation_matrix",
     "simulate_batch",
+    "simulate_two_stage",
     "SimulationResult",
     "RotationMatrixResult",
     "BatchResult",

@@ -26,6 +26,8 @@ __all__ = [
     "input_jacobian_batch",
     "rigid_body_acceleration_scalar",
     "rigid_body_acceleration_batch",
+    "rotor_layout_scalar",
+    "rotor_layout_batch",
     "hover_input_scalar",
     "hover_input_batch",
 ]
@@ -825,6 +827,41 @@ def rigid_body_acceleration_batch(w, u, p):
     out[..., 0] = (I22*_c0 - I33*_c0 - L*kF1*u1 + L*kF4*u4)/I11
     out[..., 1] = (-I11*Omega1*Omega3 + I33*Omega1*Omega3 + L*kF2*u2 - L*kF3*u3)/I22
     out[..., 2] = (I11*_c1 - I22*_c1 + kM1*u1 - kM2*u2 - kM3*u3 + kM4*u4)/I33
+    return out
+
+
+def rotor_layout_scalar(p):
+    """Rotor positions on the body axes [m] (columns 0-2) and spin signs (column 3). Output shape (4, 4).
+
+    Generated from ``derivations.euler.rotor_positions and ROTOR_SPIN``. Arguments (floats): p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
+    _c0 = -L
+    return array([[0, _c0, 0, 1], [_c0, 0, 0, -1], [L, 0, 0, -1], [0, L, 0, 1]])
+
+
+def rotor_layout_batch(p):
+    """Rotor positions on the body axes [m] (columns 0-2) and spin signs (column 3). Output shape (4, 4).
+
+    Generated from ``derivations.euler.rotor_positions and ROTOR_SPIN``. Arguments (arrays that broadcast; sequences indexed first): p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
+    _c0 = -L
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(L)) + (4, 4))
+    out[..., 0, 0] = 0
+    out[..., 0, 1] = _c0
+    out[..., 0, 2] = 0
+    out[..., 0, 3] = 1
+    out[..., 1, 0] = _c0
+    out[..., 1, 1] = 0
+    out[..., 1, 2] = 0
+    out[..., 1, 3] = -1
+    out[..., 2, 0] = L
+    out[..., 2, 1] = 0
+    out[..., 2, 2] = 0
+    out[..., 2, 3] = -1
+    out[..., 3, 0] = 0
+    out[..., 3, 1] = L
+    out[..., 3, 2] = 0
+    out[..., 3, 3] = 1
     return out
 
 

@@ -4,7 +4,7 @@
 import math
 from dataclasses import dataclass, field, fields
 
-__all__ = ["QuadParams", "PAPER_PARAMS"]
+__all__ = ["QuadParams", "PAPER_PARAMS", "rotor_layout"]
 
 
 def _unit(unit, source):
@@ -112,3 +112,35 @@ PAPER_PARAMS = QuadParams(
     kF=(1.79e-7,) * 4,
     kM=(4.38e-9,) * 4,
 )
+
+
+def rotor_layout(params=PAPER_PARAMS):
+    """Where the rotors sit and which way they spin (the "+" frame of the Euler chapter).
+
+    Parameters
+    ----------
+    params : QuadParams, optional
+        Only the arm length L enters.
+
+    Returns
+    -------
+    positions : ndarray, shape (4, 3)
+        Rotor i's position in body components [m]: rotor 1 on -E_2, 2 on -E_1, 3 on +E_1,
+        4 on +E_2.
+    spin : ndarray, shape (4,)
+        +1 for rotors turning clockwise seen from above (reaction moment along +E_3), -1 for
+        anticlockwise.
+
+    Examples
+    --------
+    >>> from quadlib import rotor_layout
+    >>> positions, spin = rotor_layout()
+    >>> positions[1].tolist(), spin.tolist()
+    ([-0.365, 0.0, 0.0], [1.0, -1.0, -1.0, 1.0])
+    """
+    from . import _generated as gen
+
+    if not isinstance(params, QuadParams):
+        raise ValueError(f"params must be a QuadParams, got {type(params).__name__}")
+    layout = gen.rotor_layout_scalar(params._args).astype(float)
+    return layout[:, :3], layout[:, 3]

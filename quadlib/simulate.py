@@ -7,11 +7,12 @@ from math import cos
 
 import numpy as np
 from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
 
 from . import _generated as gen
 from ._validate import finite_array
 from .kinematics import body_rates, euler_angles, rate_matrix, rotation_matrix
-from .model import COS_THETA_MIN, GimbalLockError, hover_state, state_derivative
+from .model import COS_THETA_MIN, GimbalLockError, drift, hover_state, input_matrix, state_derivative
 from .params import PAPER_PARAMS, QuadParams
 
 __all__ = [
@@ -25,6 +26,7 @@ __all__ = [
     "simulate",
     "simulate_rotation_matrix",
     "simulate_batch",
+    "simulate_two_stage",
 ]
 
 #: Initial state of the paper's Sec. 4: at rest, level, at r = (0, 0, 3) m.
@@ -479,3 +481,63 @@ def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=No
             ts.append(t0 + k * h)
             xs.append(x.copy())
     return BatchResult(t=np.array(ts), x=np.stack(xs))
+
+
+def simulate_two_stage(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, rtol=1e-9, atol=1e-9):
+    """The paper's two-stage method: attitude first (Eq. 32), then position (Eq. 30) on interpolated angles.
+
+    Stage 1 integrates the six attitude states with ``drift(x) + input_matrix(x) @ u``. Stage 2
+    integrates r and dr/dt, taking psi(t), theta(t), phi(t) from cubic splines through the
+    stage-1 steps. Because the attitude does not depend on the position, the two stages
+    reproduce the coupled 12-state integration up to interpolation and tolerance errors.
+
+    Parameters
+    ----------
+    x0 : array_like, shape (12,)
+    u : array_like, shape (4,)
+        Constant squared motor speeds [rpm^2].
+    t_span : (float, float)
+    params : QuadParams, optional
+    t_eval : array_like, shape (M,), optional
+        Output times [s]; default 301 points over t_span.
+    rtol, atol : float, optional
+        Tolerances of both stages (RK45).
+
+    Returns
+    -------
+    SimulationResult
+        At ``t_eval``; ``nfev`` is the sum over both stages.
+
+    Raises
+    ------
+    ValueError, GimbalLockError
+        As for ``simulate``.
+    """
+    x0 = _check_x0(x0)
+    _, u = _input_function(u)
+    if u is None:
+        raise ValueError("u must be a constant array of shape (4,) for the two-stage method")
+    (t0, tf), t_eval = _check_span(t_span, t_eval)
+    t_eval = np.linspace(t0, tf, 301) if t_eval is None else t_eval
+    _check_tolerances(rtol, atol)
+
+    def attitude(t, q):
+        return drift(q, params) + input_matrix(q, params) @ u
+
+    s1 = solve_ivp(attitude, (t0, tf), x0[:6], rtol=rtol, atol=atol, events=[_gimbal_near, _gimbal_cross])
+    if s1.status != 0:
+        raise GimbalLockError(f"stage 1 stopped at t = {s1.t[-1]:.6g} s: gimbal lock or failure; {_HINT}")
+    angles = CubicSpline(s1.t, s1.y[3:6], axis=1)
+    thrust = float(np.dot(params.kF, u))
+
+    def translation(t, y):
+        B = rotation_matrix(*angles(t))
+        acc = B[:, 2] * thrust / params.m
+        acc[2] -= params.g
+        return np.concatenate([y[3:], acc])
+
+    s2 = solve_ivp(translation, (t0, tf), x0[6:], t_eval=t_eval, rtol=rtol, atol=atol)
+    attitude_at = CubicSpline(s1.t, s1.y, axis=1)(t_eval)
+    x = np.concatenate([attitude_at, s2.y], axis=0).T
+    return SimulationResult(t=s2.t, x=x, crash_time=None, status=0, message="two-stage integration finished",
+                            nfev=s1.nfev + s2.nfev)

@@ -141,3 +141,14 @@ def test_euler_angles_inverts_rotation_matrix(rng):
     a = rng.uniform([-np.pi, -1.5, -np.pi], [np.pi, 1.5, np.pi], size=(200, 3))
     B = quadlib.rotation_matrix(a[:, 0], a[:, 1], a[:, 2])
     np.testing.assert_allclose(quadlib.euler_angles(B), a, atol=1e-12)
+
+
+def test_two_stage_method_reproduces_the_coupled_integration():
+    t = np.linspace(0.0, 3.0, 61)
+    coupled = simulate(PAPER_X0, U_PAPER, PAPER_T_SPAN, t_eval=t, rtol=1e-11, atol=1e-11)
+    loose = quadlib.simulate_two_stage(PAPER_X0, U_PAPER, PAPER_T_SPAN, t_eval=t, rtol=1e-6, atol=1e-6)
+    tight = quadlib.simulate_two_stage(PAPER_X0, U_PAPER, PAPER_T_SPAN, t_eval=t, rtol=1e-11, atol=1e-11)
+    err_loose, err_tight = (np.abs(r.x - coupled.x).max() for r in (loose, tight))
+    assert err_tight < 1e-6 and err_tight < err_loose < 1e-2
+    with pytest.raises(ValueError, match="constant"):
+        quadlib.simulate_two_stage(PAPER_X0, lambda t, x: U_PAPER, PAPER_T_SPAN)
