@@ -11,6 +11,9 @@ parts:
       - file: book/euler
       - file: book/lagrange
       - file: book/state_equation
+  - caption: Simulation and control
+    chapters:
+      - file: book/simulation
   - caption: Back matter
     chapters:
       - file: book/references

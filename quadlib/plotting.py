@@ -1,0 +1,108 @@
+# Drawing and animating the vehicle with matplotlib (imported lazily: quadlib itself needs only numpy).
+"""3-D drawing of the quadcopter's body axes and rotors, and an animation of a simulated flight."""
+
+import numpy as np
+
+from .kinematics import rotation_matrix
+from .params import PAPER_PARAMS, rotor_layout
+
+__all__ = ["draw_vehicle", "animate_flight"]
+
+_SPIN_COLOUR = {1.0: "tab:orange", -1.0: "tab:purple"}
+
+
+def _rotor_circle(centre, B, radius, n=24):
+    a = np.linspace(0, 2 * np.pi, n)
+    ring = np.stack([radius * np.cos(a), radius * np.sin(a), np.zeros(n)])
+    return centre[:, None] + B @ ring
+
+
+def draw_vehicle(ax, x, params=PAPER_PARAMS, scale=1.0):
+    """Draw arms, rotor discs and body axes of the vehicle in state ``x`` on a 3-D axes.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+    x : array_like, shape (12,)
+        State; the angles (entries 3-5) and position (entries 6-8, [m]) are used.
+    params : QuadParams, optional
+        For the arm length.
+    scale : float, optional
+        Magnification of the vehicle relative to the scene (1 = true size).
+
+    Returns
+    -------
+    artists : list
+        The matplotlib artists drawn, so an animation can remove them.
+    """
+    x = np.asarray(x, dtype=float)
+    B = rotation_matrix(*x[3:6])
+    r = x[6:9]
+    positions, spin = rotor_layout(params)
+    artists = []
+    for p_i, s_i, k in zip(positions, spin, range(4)):
+        tip = r + scale * B @ p_i
+        artists += ax.plot(*np.stack([r, tip]).T, color="0.25", lw=2)
+        ring = _rotor_circle(tip, B, 0.35 * scale * params.L)
+        artists += ax.plot(*ring, color=_SPIN_COLOUR[float(s_i)], lw=1.5)
+        artists.append(ax.text(*(tip + 0.15 * scale * params.L * B[:, 2]), str(k + 1), fontsize=8))
+    for k, colour in enumerate(["tab:red", "tab:green", "tab:blue"]):
+        end = r + 1.6 * scale * params.L * B[:, k]
+        artists += ax.plot(*np.stack([r, end]).T, color=colour, lw=1.2)
+    return artists
+
+
+def animate_flight(t, x, params=PAPER_PARAMS, *, frames=60, scale=3.0, interval=80):
+    """An animation of a trajectory: the vehicle, its path so far and the time.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Times [s].
+    x : array_like, shape (N, 12)
+        States at those times.
+    params : QuadParams, optional
+    frames : int, optional
+        Number of frames, spread evenly in time.
+    scale : float, optional
+        Magnification of the vehicle, so that it is visible on the scale of the path.
+    interval : int, optional
+        Delay between frames [ms].
+
+    Returns
+    -------
+    matplotlib.animation.FuncAnimation
+        Call ``.to_jshtml()`` for a self-contained HTML player.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation
+
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    times = np.linspace(t[0], t[-1], frames)
+    states = np.array([np.interp(times, t, x[:, k]) for k in range(12)]).T
+    fig = plt.figure(figsize=(6, 5))
+    ax = fig.add_subplot(projection="3d")
+    pad = 1.6 * scale * params.L
+    lo, hi = x[:, 6:9].min(axis=0) - pad, x[:, 6:9].max(axis=0) + pad
+    span = (hi - lo).max()
+    mid = (hi + lo) / 2
+    ax.set(xlim=(mid[0] - span / 2, mid[0] + span / 2), ylim=(mid[1] - span / 2, mid[1] + span / 2),
+           zlim=(max(0.0, mid[2] - span / 2), mid[2] + span / 2),
+           xlabel="$r_1$ [m]", ylabel="$r_2$ [m]", zlabel="$r_3$ [m]")
+    path, = ax.plot([], [], [], color="0.6", lw=1)
+    label = ax.text2D(0.02, 0.95, "", transform=ax.transAxes)
+    drawn = []
+
+    def update(i):
+        for a in drawn:
+            a.remove()
+        drawn.clear()
+        path.set_data_3d(*states[: i + 1, 6:9].T)
+        drawn.extend(draw_vehicle(ax, states[i], params, scale))
+        label.set_text(f"t = {times[i]:.2f} s")
+        return [path, label, *drawn]
+
+    anim = FuncAnimation(fig, update, frames=frames, interval=interval, blit=False)
+    plt.close(fig)
+    return anim
