@@ -3,15 +3,18 @@ format: jb-book
 root: book/intro
 parts:
   - caption: Kinematics
+    numbered: true
     chapters:
       - file: book/frames
       - file: book/angular_velocity
   - caption: Dynamics
+    numbered: true
     chapters:
       - file: book/euler
       - file: book/lagrange
       - file: book/state_equation
   - caption: Simulation and control
+    numbered: true
     chapters:
       - file: book/simulation
   - caption: Back matter

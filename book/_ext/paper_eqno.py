@@ -4,8 +4,8 @@
 Sphinx numbers labelled equations 1, 2, 3, ... in order of appearance. This book follows the
 numbering of Isogai et al. instead: an equation labelled ``<prefix>-eq18`` is shown as (18)
 and ``{eq}`` references to it read "(18)". Other labelled equations, the book's own, are
-numbered (a), (b), (c), ... within each page so that they cannot be mistaken for the paper's.
-Requires ``math_numfig = False``.
+lettered within their chapter and carry the chapter number, (3.a), (3.b), ..., so that they
+cannot be mistaken for the paper's. Requires ``math_numfig = False``.
 """
 
 import re
@@ -16,10 +16,15 @@ from docutils import nodes
 PAPER_LABEL = re.compile(r"-eq(\d+)$")
 
 
-def _renumber(app, doctree):
+def _letters(k):
+    return string.ascii_lowercase[k % 26] * (k // 26 + 1)
+
+
+def _read(app, doctree):
+    """Number the equations of one document: the paper's number, or a letter for our own."""
     domain = app.env.get_domain("math")
     docname = app.env.docname
-    own = 0
+    own = []
     for node in doctree.findall(nodes.math_block):
         label = node.get("label")
         if not label:
@@ -28,10 +33,62 @@ def _renumber(app, doctree):
         if match:
             number = match.group(1)
         else:
-            number = string.ascii_lowercase[own % 26] * (own // 26 + 1)
-            own += 1
+            number = _letters(len(own))
+            own.append(label)
         node["number"] = number
         domain.data["objects"][label] = (docname, number)
+    app.env.paper_eqno_own = getattr(app.env, "paper_eqno_own", {})
+    app.env.paper_eqno_own[docname] = own
+
+
+def _chapter(env, docname):
+    numbers = env.toc_secnumbers.get(docname, {}).get("")
+    return ".".join(map(str, numbers)) if numbers else ""
+
+
+def _own_number(env, docname, k):
+    chapter = _chapter(env, docname)
+    return f"{chapter}.{_letters(k)}" if chapter else _letters(k)
+
+
+def _resolved(app, doctree, docname):
+    """At write time, when chapters are numbered, prefix our own equations and references to them.
+
+    Done here rather than in the domain data because the environment is pickled before the
+    table of contents is numbered, and a rebuild that reads nothing would reuse stale numbers.
+    """
+    env = app.env
+    owner = {
+        label: (doc, k) for doc, labels in getattr(env, "paper_eqno_own", {}).items() for k, label in enumerate(labels)
+    }
+    for node in doctree.findall(nodes.math_block):
+        label = node.get("label")
+        if label in owner and owner[label][0] == docname:
+            node["number"] = _own_number(env, docname, owner[label][1])
+    for ref in doctree.findall(nodes.reference):
+        target = ref.get("refuri", "") or ""
+        anchor = target.rsplit("#", 1)[-1] if "#" in target else ref.get("refid", "")
+        if not anchor.startswith("equation-"):
+            continue
+        label = _label_of(anchor, owner)
+        if label is None:
+            continue
+        doc, k = owner[label]
+        text = f"({_own_number(env, doc, k)})"
+        ref.children = [nodes.Text(text)]
+
+
+def _label_of(anchor, owner):
+    from docutils.nodes import make_id
+
+    for label in owner:
+        if make_id(f"equation-{label}") == anchor:
+            return label
+    return None
+
+
+def _purge(app, env, docname):
+    getattr(env, "paper_eqno_own", {}).pop(docname, None)
 
 
 def _check_config(app, config):
@@ -41,5 +98,7 @@ def _check_config(app, config):
 
 def setup(app):
     app.connect("config-inited", _check_config)
-    app.connect("doctree-read", _renumber)
-    return {"version": "1.0", "parallel_read_safe": False, "parallel_write_safe": True}
+    app.connect("doctree-read", _read)
+    app.connect("env-purge-doc", _purge)
+    app.connect("doctree-resolved", _resolved)
+    return {"version": "1.1", "parallel_read_safe": False, "parallel_write_safe": True, "env_version": 1}
