@@ -1,6 +1,7 @@
 # quadlib: the numeric quadcopter model of the book, generated from its sympy derivations.
 """Quadcopter dynamics and control from Isogai et al.'s Arnold-operator model."""
 
+from .control import HoverController, MotorOffset, bryson_weights, lqr_hover
 from .kinematics import body_rates, euler_angles, rate_matrix, rotation_matrix
 from .model import (
     COS_THETA_MIN,
@@ -59,6 +60,10 @@ __all__ = [
     "PAPER_MOTOR_RPM",
     "PAPER_T_SPAN",
     "SIMULATION_COS_THETA_MIN",
+    "lqr_hover",
+    "HoverController",
+    "MotorOffset",
+    "bryson_weights",
 ]
 
 __version__ = "0.1.0"

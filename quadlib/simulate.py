@@ -64,6 +64,8 @@ class SimulationResult:
         solve_ivp's message.
     nfev : int
         Number of right-hand-side evaluations.
+    z : ndarray, shape (N, n) or None
+        States of a dynamic controller (for example LQR integrators), if one was simulated.
     """
 
     t: np.ndarray
@@ -72,6 +74,7 @@ class SimulationResult:
     status: int
     message: str
     nfev: int
+    z: np.ndarray | None = None
 
     @property
     def rates(self):
@@ -198,9 +201,11 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
     x0 : array_like, shape (12,)
         Initial state ``(dpsi, dtheta, dphi [rad/s], psi, theta, phi [rad], r1, r2, r3 [m],
         dr1, dr2, dr3 [m/s])``.
-    u : array_like, shape (4,), or callable
+    u : array_like, shape (4,), or callable, or dynamic controller
         Squared motor speeds [rpm^2], either constant or a function ``u(t, x) -> (4,)`` such as
-        a controller. Values must be finite and non-negative.
+        a controller. Values must be finite and non-negative. An object with ``n_states > 0``
+        and methods ``output(t, x, z)`` and ``update(t, x, z)`` (a controller with internal
+        state z, such as ``lqr_hover(integral=True)``) is integrated together with x, from z = 0.
     t_span : (float, float)
         Start and end time [s], with ``tf > t0``.
     params : QuadParams, optional
@@ -243,11 +248,14 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
     True
     """
     x0 = _check_x0(x0)
-    u_of, u_const = _input_function(u)
     t_span, t_eval = _check_span(t_span, t_eval)
     _check_tolerances(rtol, atol)
     if not isinstance(params, QuadParams):
         raise ValueError(f"params must be a QuadParams, got {type(params).__name__}")
+    nz = int(getattr(u, "n_states", 0) or 0)
+    if nz:
+        return _simulate_dynamic(x0, u, nz, t_span, params, t_eval, method, rtol, atol, stop_at_ground)
+    u_of, u_const = _input_function(u)
 
     def rhs(t, x):
         try:
@@ -257,8 +265,28 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
         except GimbalLockError as err:
             raise GimbalLockError(f"the trajectory reaches gimbal lock near t = {t:.6g} s ({err}); {_HINT}") from None
 
+    return _finish(rhs, t_span, x0, method, t_eval, rtol, atol, stop_at_ground, 0)
+
+
+def _simulate_dynamic(x0, ctrl, nz, t_span, params, t_eval, method, rtol, atol, stop_at_ground):
+    """simulate() for a controller with nz internal states: integrate y = (x, z)."""
+
+    def rhs(t, y):
+        x, z = y[:12], y[12:]
+        try:
+            uu = _check_u_value(f"the controller output at t = {t:.6g} s", ctrl.output(t, x, z))
+            dx = state_derivative(t, x, uu, params)
+        except GimbalLockError as err:
+            raise GimbalLockError(f"the trajectory reaches gimbal lock near t = {t:.6g} s ({err}); {_HINT}") from None
+        return np.concatenate([dx, np.asarray(ctrl.update(t, x, z), dtype=float)])
+
+    return _finish(rhs, t_span, np.concatenate([x0, np.zeros(nz)]), method, t_eval, rtol, atol,
+                   stop_at_ground, nz)
+
+
+def _finish(rhs, t_span, y0, method, t_eval, rtol, atol, stop_at_ground, nz):
     events = [_gimbal_near, _gimbal_cross] + ([_ground] if stop_at_ground else [])
-    sol = solve_ivp(rhs, t_span, x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol, events=events)
+    sol = solve_ivp(rhs, t_span, y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol, events=events)
     if sol.status < 0:
         raise ValueError(f"integration failed at t = {sol.t[-1]:.6g} s: {sol.message}")
     for k in (0, 1):
@@ -268,10 +296,11 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
                 f"{sol.y_events[k][0][4]:.6g} rad and |cos(theta)| <= {SIMULATION_COS_THETA_MIN:g}; {_HINT}"
             )
     crash = float(sol.t_events[2][0]) if stop_at_ground and sol.t_events[2].size else None
-    x = sol.y.T
-    if not np.isfinite(x).all():  # pragma: no cover - state_derivative refuses such states
+    y = sol.y.T
+    if not np.isfinite(y).all():  # pragma: no cover - state_derivative refuses such states
         raise ValueError("integration produced non-finite states")
-    return SimulationResult(t=sol.t, x=x, crash_time=crash, status=sol.status, message=sol.message, nfev=sol.nfev)
+    return SimulationResult(t=sol.t, x=y[:, :12], crash_time=crash, status=sol.status, message=sol.message,
+                            nfev=sol.nfev, z=y[:, 12:] if nz else None)
 
 
 @dataclass(frozen=True)
@@ -426,8 +455,9 @@ def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=No
     ----------
     x0 : array_like, shape (N, 12)
         Initial states.
-    u : array_like, shape (4,) or (N, 4)
-        Constant squared motor speeds [rpm^2], shared or one row per trajectory.
+    u : array_like, shape (4,) or (N, 4), or callable
+        Constant squared motor speeds [rpm^2], shared or one row per trajectory, or a static
+        feedback ``u(t, X) -> (N, 4)`` evaluated on the whole batch X, shape (N, 12).
     t_span : (float, float)
         Start and end time [s]; the step is shortened so that it divides the span.
     params : QuadParams, optional
@@ -457,9 +487,15 @@ def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=No
     x = finite_array("x0", x0)
     if x.ndim != 2 or x.shape[1] != 12:
         raise ValueError(f"x0 must have shape (N, 12), got shape {x.shape}")
-    uu = finite_array("u", u)
-    if uu.shape not in ((4,), (x.shape[0], 4)):
-        raise ValueError(f"u must have shape (4,) or ({x.shape[0]}, 4), got shape {uu.shape}")
+    if getattr(u, "n_states", 0):
+        raise ValueError("simulate_batch takes static inputs only; use simulate for a controller with states")
+    if callable(u):
+        feedback = u
+    else:
+        uu = finite_array("u", u)
+        if uu.shape not in ((4,), (x.shape[0], 4)):
+            raise ValueError(f"u must have shape (4,) or ({x.shape[0]}, 4), got shape {uu.shape}")
+        feedback = None
     (t0, tf), _ = _check_span(t_span, None)
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a positive finite number [s], got {dt!r}")
@@ -467,13 +503,19 @@ def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=No
     h = (tf - t0) / n
     if save_every is not None and (int(save_every) != save_every or save_every < 1):
         raise ValueError(f"save_every must be a positive integer, got {save_every!r}")
-    f = lambda xx: state_derivative(0.0, xx, uu, params)  # noqa: E731
+    if feedback is None:
+        def f(tt, xx):
+            return state_derivative(tt, xx, uu, params)
+    else:
+        def f(tt, xx):
+            return state_derivative(tt, xx, finite_array("u(t, X)", feedback(tt, xx)), params)
     ts, xs = [t0], [x.copy()]
     for k in range(1, n + 1):
-        k1 = f(x)
-        k2 = f(x + 0.5 * h * k1)
-        k3 = f(x + 0.5 * h * k2)
-        k4 = f(x + h * k3)
+        tk = t0 + (k - 1) * h
+        k1 = f(tk, x)
+        k2 = f(tk + 0.5 * h, x + 0.5 * h * k1)
+        k3 = f(tk + 0.5 * h, x + 0.5 * h * k2)
+        k4 = f(tk + h, x + h * k3)
         x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if (save_every and k % save_every == 0) or k == n:
             if k == n and save_every and k % save_every == 0 and ts[-1] == t0 + k * h:

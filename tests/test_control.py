@@ -1,0 +1,121 @@
+"""quadlib.control: the LQR gain, the Riccati equation, and the nonlinear closed loop."""
+
+import numpy as np
+import pytest
+
+import quadlib
+from quadlib import PAPER_X0, MotorOffset, bryson_weights, lqr_hover, simulate
+
+control = pytest.importorskip("control")
+
+
+def test_gain_equals_control_lqr_in_the_original_units():
+    """K = R^-1 B^T P for the unscaled problem, with P from an independently scaled solve."""
+    ctrl = lqr_hover()
+    A, B = quadlib.linearize()
+    Q, R = bryson_weights()
+    D = np.diag(quadlib.hover_input())
+    K_v, P, _ = control.lqr(A, B @ D, Q, D @ R @ D)
+    np.testing.assert_allclose(ctrl.K, D @ K_v, rtol=1e-12)
+    np.testing.assert_allclose(ctrl.K, np.linalg.solve(R, B.T @ P), rtol=1e-8)
+    np.testing.assert_allclose(ctrl.P, P, rtol=1e-12)
+    # The unscaled problem is the same mathematics but the solvers reject it here.
+    with pytest.raises(ValueError):
+        control.lqr(A, B, Q, R)
+
+
+@pytest.mark.parametrize("integral", [False, True])
+def test_riccati_residual_vanishes(integral):
+    c = lqr_hover(integral=integral)
+    A, B, P, Q, R = c.A, c.B, c.P, c.Q, c.R
+    residual = A.T @ P + P @ A - P @ B @ np.linalg.solve(R, B.T @ P) + Q
+    assert np.abs(residual).max() < 1e-8 * np.abs(Q).max()
+    assert np.allclose(P, P.T) and np.linalg.eigvalsh(P).min() > 0
+
+
+@pytest.mark.parametrize("integral", [False, True])
+def test_closed_loop_is_stable_and_well_damped(integral):
+    c = lqr_hover(integral=integral)
+    poles = np.linalg.eigvals(c.A - c.B @ c.K)
+    np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(c.poles))
+    assert poles.real.max() < 0
+    assert (-np.cos(np.angle(poles))).min() > 0.6  # damping ratio of every mode
+
+
+def test_nonlinear_recovery_from_tilt_and_offset():
+    c = lqr_hover()
+    x0 = c.x_ref.copy()
+    x0[4], x0[5], x0[6] = 0.3, -0.3, 1.0  # 0.3 rad pitch and roll, 1 m off in r1
+    res = simulate(x0, c, (0.0, 10.0), t_eval=[10.0])
+    err = res.x[-1] - c.x_ref
+    assert np.abs(err[6:9]).max() < 1e-3  # 1 mm
+    assert np.abs(err[3:6]).max() < 1e-3  # 1 mrad
+
+
+def test_integral_action_removes_the_motor_2_offset():
+    p_only = simulate(PAPER_X0, MotorOffset(lqr_hover()), (0.0, 30.0), t_eval=[30.0])
+    with_i = simulate(PAPER_X0, MotorOffset(lqr_hover(integral=True)), (0.0, 30.0), t_eval=[30.0])
+    offset_p = np.abs(p_only.x[-1] - PAPER_X0)[[3, 6, 7, 8]].max()
+    offset_i = np.abs(with_i.x[-1] - PAPER_X0)[[3, 6, 7, 8]].max()
+    assert offset_p > 1e-3  # proportional feedback alone leaves millimetres and milliradians
+    assert offset_i < 1e-6
+    assert with_i.z.shape == (1, 4)
+
+
+def test_open_loop_under_the_same_asymmetry_crashes():
+    res = simulate(PAPER_X0, np.array(quadlib.PAPER_MOTOR_RPM) ** 2, (0.0, 5.0), stop_at_ground=True)
+    assert res.crash_time is not None and res.crash_time < 3.1
+
+
+def test_output_is_clipped_to_the_limits():
+    c = lqr_hover(rpm_limits=(1000.0, 6000.0))
+    x = c.x_ref.copy()
+    x[8] -= 50.0  # far below the reference: the controller asks for full thrust
+    assert np.all(c(0.0, x) == 6000.0**2)
+    x[8] += 100.0
+    assert np.all(c(0.0, x) == 1000.0**2)
+    assert np.all(lqr_hover()(0.0, x) >= 0.0)
+
+
+def test_x_ref_sets_position_and_yaw():
+    x_ref = quadlib.hover_state(5.0)
+    x_ref[3], x_ref[6] = 0.7, -2.0
+    c = lqr_hover(x_ref=x_ref)
+    np.testing.assert_allclose(c(0.0, x_ref), c.u0)
+    res = simulate(PAPER_X0, c, (0.0, 15.0), t_eval=[15.0])
+    np.testing.assert_allclose(res.x[-1], x_ref, atol=1e-3)
+
+
+def test_batch_output_matches_scalar(rng):
+    c = lqr_hover()
+    X = c.x_ref + rng.normal(scale=0.1, size=(20, 12))
+    np.testing.assert_allclose(c(0.0, X), np.array([c(0.0, x) for x in X]))
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(Q=np.eye(11)), "Q must have shape"),
+        (dict(Q=np.triu(np.ones((12, 12)))), "Q must be symmetric"),
+        (dict(Q=-np.eye(12)), "positive semi-definite"),
+        (dict(R=np.eye(3)), "R must have shape"),
+        (dict(R=np.diag([1.0, 1.0, 0.0, 1.0])), "positive definite"),
+        (dict(R=np.array([[1.0, 2.0], [3.0, 4.0]])), "R must have shape"),
+        (dict(R=np.diag([1.0, -1.0, 1.0, 1.0])), "positive definite"),
+        (dict(R=np.array([[1, 0.5, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])), "R must be symmetric"),
+        (dict(Q=np.full((12, 12), np.nan)), "Q"),
+        (dict(integral=True, Q=np.eye(12)), r"Q must have shape \(16, 16\)"),
+        (dict(x_ref=np.ones(12)), "hover point"),
+        (dict(x_ref=np.zeros(5)), "x_ref"),
+        (dict(rpm_limits=(5000.0, 6000.0)), "rpm_limits"),
+        (dict(params="paper"), "params"),
+    ],
+)
+def test_bad_weights_and_options_raise_value_error(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        lqr_hover(**kwargs)
+
+
+def test_integral_controller_needs_its_state():
+    with pytest.raises(ValueError, match="integrator state"):
+        lqr_hover(integral=True)(0.0, PAPER_X0)
