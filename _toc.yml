@@ -17,6 +17,7 @@ parts:
     numbered: true
     chapters:
       - file: book/simulation
+      - file: book/lqr
   - caption: Back matter
     chapters:
       - file: book/references

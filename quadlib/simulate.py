@@ -296,10 +296,14 @@ def _finish(rhs, t_span, y0, method, t_eval, rtol, atol, stop_at_ground, nz):
                 f"{sol.y_events[k][0][4]:.6g} rad and |cos(theta)| <= {SIMULATION_COS_THETA_MIN:g}; {_HINT}"
             )
     crash = float(sol.t_events[2][0]) if stop_at_ground and sol.t_events[2].size else None
-    y = sol.y.T
+    t_out, y = np.asarray(sol.t, dtype=float), np.asarray(sol.y, dtype=float).reshape(len(y0), -1).T
+    if crash is not None and (t_out.size == 0 or t_out[-1] < crash):
+        # with t_eval the solver stores no point at the event itself: add the ground contact
+        t_out = np.append(t_out, crash)
+        y = np.vstack([y, sol.y_events[2][0]])
     if not np.isfinite(y).all():  # pragma: no cover - state_derivative refuses such states
         raise ValueError("integration produced non-finite states")
-    return SimulationResult(t=sol.t, x=y[:, :12], crash_time=crash, status=sol.status, message=sol.message,
+    return SimulationResult(t=t_out, x=y[:, :12], crash_time=crash, status=sol.status, message=sol.message,
                             nfev=sol.nfev, z=y[:, 12:] if nz else None)
 
 

@@ -152,3 +152,11 @@ def test_two_stage_method_reproduces_the_coupled_integration():
     assert err_tight < 1e-6 and err_tight < err_loose < 1e-2
     with pytest.raises(ValueError, match="constant"):
         quadlib.simulate_two_stage(PAPER_X0, lambda t, x: U_PAPER, PAPER_T_SPAN)
+
+
+def test_ground_contact_is_the_last_sample_even_with_t_eval():
+    res = simulate(PAPER_X0, np.zeros(4), (0.0, 5.0), t_eval=[0.5, 4.0, 5.0], stop_at_ground=True)
+    np.testing.assert_allclose(res.t, [0.5, res.crash_time])
+    assert res.x.shape == (2, 12) and abs(res.r[-1, 2]) < 1e-9
+    none = simulate(PAPER_X0, np.zeros(4), (0.0, 5.0), t_eval=[1.0, 5.0], stop_at_ground=True)
+    assert none.t.tolist() == [none.crash_time]
