@@ -35,6 +35,10 @@ latex:
     targetname: book.tex
 
 sphinx:
+  extra_extensions:
+    - sphinx_exercise
+    - sphinx.ext.autodoc
+    - sphinx.ext.napoleon
   local_extensions:
     paper_eqno: book/_ext
     offline_mathjax: book/_ext
@@ -42,4 +46,15 @@ sphinx:
     math_numfig: false
     bibtex_reference_style: author_year
     nb_merge_streams: true
+    napoleon_numpy_docstring: true
+    napoleon_google_docstring: false
+    napoleon_use_param: false
+    napoleon_use_rtype: false
+    napoleon_preprocess_types: false
+    autodoc_member_order: bysource
+    autodoc_typehints: none
+    # numpydoc types ("ndarray, shape (N, 12)") are descriptions, not cross-references
+    nitpick_ignore_regex:
+      - [py:class, ".*"]
+      - [py:obj, ".*"]
     suppress_warnings: []

@@ -20,4 +20,6 @@ parts:
       - file: book/lqr
   - caption: Back matter
     chapters:
+      - file: book/conventions
+      - file: book/api
       - file: book/references

@@ -15,7 +15,7 @@ from .model import (
     state_derivative,
 )
 from .params import PAPER_PARAMS, QuadParams, rotor_layout
-from .simulate import (
+from .simulation import (
     PAPER_MOTOR_RPM,
     PAPER_T_SPAN,
     PAPER_X0,

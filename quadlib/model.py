@@ -31,7 +31,7 @@ __all__ = [
     "linearize",
 ]
 
-#: The model refuses states with |cos(theta)| below this: there J^-1 (and so the state
+#: The model refuses states with ``abs(cos(theta))`` below this: there J^-1 (and so the state
 #: equation) has entries above 1e6 and the Euler-angle description is numerically useless.
 COS_THETA_MIN = 1e-6
 

@@ -39,7 +39,7 @@ PAPER_MOTOR_RPM = (4760.0, 4770.0, 4760.0, 4760.0)
 #: Time span of the paper's Figs. 4-5 [s].
 PAPER_T_SPAN = (0.0, 3.0)
 
-#: ``simulate`` stops and raises GimbalLockError when |cos(theta)| falls below this. Past it the
+#: ``simulate`` stops and raises GimbalLockError when ``abs(cos(theta))`` falls below this. Past it the
 #: angle rates exceed the body rates a thousandfold and the solver's steps collapse.
 SIMULATION_COS_THETA_MIN = 1e-3
 
@@ -230,7 +230,7 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
         For a non-finite or wrongly shaped ``x0`` or ``u``, a negative squared motor speed, a
         reversed or empty ``t_span``, bad tolerances, or a failed integration.
     GimbalLockError
-        If the trajectory starts at or reaches |cos(theta)| < SIMULATION_COS_THETA_MIN; the
+        If the trajectory starts at or reaches ``abs(cos(theta)) < SIMULATION_COS_THETA_MIN``; the
         message gives the time. ``simulate_rotation_matrix`` has no such limit.
 
     References
@@ -344,7 +344,7 @@ class RotationMatrixResult:
 
     @property
     def orthogonality_error(self):
-        """max |R^T R - I| over the trajectory: how far the integrated R has drifted off SO(3)."""
+        """``max abs(R^T R - I)`` over the trajectory: how far the integrated R has drifted off SO(3)."""
         RtR = np.einsum("nki,nkj->nij", self.R, self.R)
         return float(np.abs(RtR - np.eye(3)).max())
 
