@@ -4,12 +4,13 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: help venv test book lab codegen check-codegen bench notebooks lock clean
+.PHONY: help venv test book lab codegen check-codegen bench notebooks browser lock clean
 
 help:
 	@echo "make test      create .venv from requirements.lock and run the whole test suite"
 	@echo "make book      create .venv and build the HTML book into _build/html (warnings fail)"
 	@echo "make lab       open JupyterLab; chapters in book/ open as notebooks (jupytext)"
+	@echo "make notebooks build the book and copy the executed chapters to _build/notebooks/*.ipynb"
 	@echo "make codegen   regenerate quadlib/_generated.py from derivations/"
 	@echo "make bench     run the benchmark scripts in benchmarks/"
 	@echo "make lock      re-resolve requirements.lock from pyproject.toml (needs the network)"
@@ -20,9 +21,13 @@ $(STAMP): requirements.lock pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet -r requirements.lock
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	# JupyterLab: open the MyST chapters as notebooks (jupytext) by default
+	mkdir -p $(VENV)/share/jupyter/lab/settings
+	echo '{"@jupyterlab/docmanager-extension:plugin": {"defaultViewers": {"markdown": "Jupytext Notebook", "myst": "Jupytext Notebook"}}}' \
+	  > $(VENV)/share/jupyter/lab/settings/overrides.json
 	touch $(STAMP)
 
-test: $(STAMP)
+test: $(STAMP) browser
 	$(BIN)/python -m pytest -n 2 --dist loadgroup
 
 book: $(STAMP)
@@ -36,6 +41,17 @@ codegen: $(STAMP)
 
 check-codegen: $(STAMP)
 	$(BIN)/python -m derivations.codegen --check
+
+notebooks: book
+	mkdir -p _build/notebooks
+	cp _build/jupyter_execute/book/*.ipynb _build/notebooks/
+	@echo "executed notebooks in _build/notebooks/ (also linked from each page's download menu)"
+
+browser:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
+	  else echo "chromium is missing: install Debian's chromium to run the rendered-book test"; fi; }
 
 bench: $(STAMP)
 	@for f in benchmarks/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done

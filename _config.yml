@@ -35,6 +35,7 @@ latex:
     targetname: book.tex
 
 sphinx:
+  recursive_update: true
   extra_extensions:
     - sphinx_exercise
     - sphinx.ext.autodoc
@@ -42,10 +43,15 @@ sphinx:
   local_extensions:
     paper_eqno: book/_ext
     offline_mathjax: book/_ext
+    notebook_download: book/_ext
+    script_dedupe: book/_ext
   config:
     math_numfig: false
     bibtex_reference_style: author_year
     nb_merge_streams: true
+    nb_ipywidgets_js: {}  # widget cells are for Jupyter; the static book loads no widget JS from a CDN
+    html_context:
+      default_mode: light  # an empty default makes the theme log a console error
     napoleon_numpy_docstring: true
     napoleon_google_docstring: false
     napoleon_use_param: false

@@ -6,7 +6,7 @@ import numpy as np
 from .kinematics import rotation_matrix
 from .params import PAPER_PARAMS, rotor_layout
 
-__all__ = ["draw_vehicle", "animate_flight"]
+__all__ = ["draw_vehicle", "animate_flight", "animation_html"]
 
 _SPIN_COLOUR = {1.0: "tab:orange", -1.0: "tab:purple"}
 
@@ -106,3 +106,24 @@ def animate_flight(t, x, params=PAPER_PARAMS, *, frames=60, scale=3.0, interval=
     anim = FuncAnimation(fig, update, frames=frames, interval=interval, blit=False)
     plt.close(fig)
     return anim
+
+
+def animation_html(anim):
+    """Self-contained HTML for an animation, with no request to the network.
+
+    matplotlib's ``to_jshtml`` links the Font Awesome 4 stylesheet from a CDN for its player
+    buttons; the link is dropped here (pages that already carry Font Awesome, as the book's
+    theme does, still show the icons).
+
+    Parameters
+    ----------
+    anim : matplotlib.animation.Animation
+
+    Returns
+    -------
+    str
+        HTML with the frames embedded as base64 images.
+    """
+    import re
+
+    return re.sub(r"<link[^>]+font-awesome[^>]*>", "", anim.to_jshtml())

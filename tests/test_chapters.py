@@ -1,10 +1,4 @@
-"""Every chapter in the table of contents executes without error, and the book builds warning-free."""
-
-import os
-import shutil
-import subprocess
-import sys
-from pathlib import Path
+"""Every chapter in the table of contents executes without error."""
 
 import pytest
 
@@ -47,21 +41,3 @@ def test_chapter_executes(path):
     client.execute()  # raises CellExecutionError on the first failing cell
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.output_type == "error"]
     assert not errors
-
-
-@pytest.mark.chapters
-@pytest.mark.xdist_group("book")
-def test_book_builds_without_warnings(tmp_path):
-    """The same command as `make book`, into a scratch directory: any warning fails."""
-    jb = Path(sys.executable).with_name("jupyter-book")
-    if not jb.exists():
-        pytest.skip("jupyter-book is not installed in this environment")
-    src = tmp_path / "src"
-    ignore = shutil.ignore_patterns("_build", ".venv", ".git", ".pytest_cache", ".hypothesis", "__pycache__")
-    shutil.copytree(ROOT, src, ignore=ignore)
-    proc = subprocess.run(
-        [str(jb), "build", str(src), "-W", "-n", "--keep-going"],
-        capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(src)},
-    )
-    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-4000:]
-    assert (src / "_build" / "html" / "book" / "frames.html").exists()
