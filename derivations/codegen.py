@@ -18,6 +18,7 @@ and fails with a unified diff when the committed file is stale.
 import argparse
 import difflib
 import sys
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -167,13 +168,33 @@ class _BatchPrinter(NumPyPrinter):
         super().__init__({"fully_qualified_modules": True})
 
 
+#: Units of the argument symbols, for the generated docstrings.
+_UNITS = {
+    **dict.fromkeys(["dpsi", "dtheta", "dphi", "Omega1", "Omega2", "Omega3"], "rad/s"),
+    **dict.fromkeys(["psi", "theta", "phi"], "rad"),
+    **dict.fromkeys(["r1", "r2", "r3", "L"], "m"),
+    **dict.fromkeys(["dr1", "dr2", "dr3"], "m/s"),
+    **dict.fromkeys(["u1", "u2", "u3", "u4"], "rpm^2"),
+    "m": "kg",
+    "g": "m/s^2",
+    **dict.fromkeys(["I11", "I22", "I33"], "kg m^2"),
+    **dict.fromkeys(["kF1", "kF2", "kF3", "kF4"], "N/rpm^2"),
+    **dict.fromkeys(["kM1", "kM2", "kM3", "kM4"], "N m/rpm^2"),
+}
+
+
+def _with_unit(symbol):
+    name = str(symbol)
+    return f"{name} [{_UNITS[name]}]" if name in _UNITS else name
+
+
 def _arg_doc(spec, flavour):
     parts = []
     for a in spec.args:
         if isinstance(a, tuple):
-            parts.append(f"{a[0]} = ({', '.join(str(v) for v in a[1])})")
+            parts.append(f"{a[0]} = ({', '.join(_with_unit(v) for v in a[1])})")
         else:
-            parts.append(str(a))
+            parts.append(_with_unit(a))
     what = "floats" if flavour == "scalar" else "arrays that broadcast; sequences indexed first"
     return f"Arguments ({what}): " + "; ".join(parts) + "."
 
@@ -198,7 +219,11 @@ def _function(spec, flavour, printer):
         else:
             argnames.append(printer.doprint(a))
     lines = [f"def {spec.name}_{flavour}({', '.join(argnames)}):"]
-    lines.append(f'    """{spec.doc}\n\n    Generated from ``{spec.source}``. {_arg_doc(spec, flavour)}"""')
+    body = textwrap.fill(
+        f"Generated from ``{spec.source}``. {_arg_doc(spec, flavour)}", width=96,
+        initial_indent="    ", subsequent_indent="    ", break_on_hyphens=False,
+    )
+    lines.append(f'    """{spec.doc}\n\n{body}\n    """')
     lines += unpack
     for sym, sub in subexprs:
         lines.append(f"    {printer.doprint(sym)} = {printer.doprint(sub)}")

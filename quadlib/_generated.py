@@ -36,7 +36,9 @@ __all__ = [
 def rotation_matrix_scalar(psi, theta, phi):
     """Arnold's operator B = R_psi R_theta R_phi, Eq. (4). Output shape (3, 3).
 
-    Generated from ``derivations.frames.operator_B``. Arguments (floats): psi; theta; phi."""
+    Generated from ``derivations.frames.operator_B``. Arguments (floats): psi [rad]; theta
+    [rad]; phi [rad].
+    """
     _c0 = cos(psi)
     _c1 = cos(theta)
     _c2 = sin(psi)
@@ -52,7 +54,9 @@ def rotation_matrix_scalar(psi, theta, phi):
 def rotation_matrix_batch(psi, theta, phi):
     """Arnold's operator B = R_psi R_theta R_phi, Eq. (4). Output shape (3, 3).
 
-    Generated from ``derivations.frames.operator_B``. Arguments (arrays that broadcast; sequences indexed first): psi; theta; phi."""
+    Generated from ``derivations.frames.operator_B``. Arguments (arrays that broadcast;
+    sequences indexed first): psi [rad]; theta [rad]; phi [rad].
+    """
     _c0 = numpy.cos(psi)
     _c1 = numpy.cos(theta)
     _c2 = numpy.sin(psi)
@@ -78,7 +82,9 @@ def rotation_matrix_batch(psi, theta, phi):
 def body_rates_scalar(x):
     """Body angular velocity Omega of Eq. (18) [rad/s]. Output shape (3,).
 
-    Generated from ``derivations.angular_velocity.body_rates_from_omega``. Arguments (floats): x = (dpsi, dtheta, dphi, psi, theta, phi)."""
+    Generated from ``derivations.angular_velocity.body_rates_from_omega``. Arguments (floats): x
+    = (dpsi [rad/s], dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi [rad]).
+    """
     dpsi, dtheta, dphi, psi, theta, phi = x
     _c0 = cos(phi)
     _c1 = sin(phi)
@@ -89,7 +95,10 @@ def body_rates_scalar(x):
 def body_rates_batch(x):
     """Body angular velocity Omega of Eq. (18) [rad/s]. Output shape (3,).
 
-    Generated from ``derivations.angular_velocity.body_rates_from_omega``. Arguments (arrays that broadcast; sequences indexed first): x = (dpsi, dtheta, dphi, psi, theta, phi)."""
+    Generated from ``derivations.angular_velocity.body_rates_from_omega``. Arguments (arrays
+    that broadcast; sequences indexed first): x = (dpsi [rad/s], dtheta [rad/s], dphi [rad/s],
+    psi [rad], theta [rad], phi [rad]).
+    """
     dpsi, dtheta, dphi, psi, theta, phi = x
     _c0 = numpy.cos(phi)
     _c1 = numpy.sin(phi)
@@ -104,7 +113,9 @@ def body_rates_batch(x):
 def rate_matrix_scalar(theta, phi):
     """The matrix J(theta, phi) with Omega = J (dpsi, dtheta, dphi)^T. Output shape (3, 3).
 
-    Generated from ``derivations.angular_velocity.rate_matrix``. Arguments (floats): theta; phi."""
+    Generated from ``derivations.angular_velocity.rate_matrix``. Arguments (floats): theta
+    [rad]; phi [rad].
+    """
     _c0 = sin(phi)
     _c1 = cos(theta)
     _c2 = cos(phi)
@@ -114,7 +125,9 @@ def rate_matrix_scalar(theta, phi):
 def rate_matrix_batch(theta, phi):
     """The matrix J(theta, phi) with Omega = J (dpsi, dtheta, dphi)^T. Output shape (3, 3).
 
-    Generated from ``derivations.angular_velocity.rate_matrix``. Arguments (arrays that broadcast; sequences indexed first): theta; phi."""
+    Generated from ``derivations.angular_velocity.rate_matrix``. Arguments (arrays that
+    broadcast; sequences indexed first): theta [rad]; phi [rad].
+    """
     _c0 = numpy.sin(phi)
     _c1 = numpy.cos(theta)
     _c2 = numpy.cos(phi)
@@ -134,7 +147,13 @@ def rate_matrix_batch(theta, phi):
 def state_derivative_scalar(x, u, p):
     """Right-hand side f(x, u) of the 12-state equation (Eqs. 29, 30, 32). Output shape (12,).
 
-    Generated from ``derivations.state.model().f``. Arguments (floats): x = (dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.state.model().f``. Arguments (floats): x = (dpsi [rad/s],
+    dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi [rad], r1 [m], r2 [m], r3 [m], dr1
+    [m/s], dr2 [m/s], dr3 [m/s]); u = (u1 [rpm^2], u2 [rpm^2], u3 [rpm^2], u4 [rpm^2]); p = (m
+    [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33 [kg m^2], L [m], kF1 [N/rpm^2], kF2
+    [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2], kM1 [N m/rpm^2], kM2 [N m/rpm^2], kM3 [N m/rpm^2],
+    kM4 [N m/rpm^2]).
+    """
     dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3 = x
     u1, u2, u3, u4 = u
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
@@ -172,7 +191,13 @@ def state_derivative_scalar(x, u, p):
 def state_derivative_batch(x, u, p):
     """Right-hand side f(x, u) of the 12-state equation (Eqs. 29, 30, 32). Output shape (12,).
 
-    Generated from ``derivations.state.model().f``. Arguments (arrays that broadcast; sequences indexed first): x = (dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.state.model().f``. Arguments (arrays that broadcast; sequences
+    indexed first): x = (dpsi [rad/s], dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi
+    [rad], r1 [m], r2 [m], r3 [m], dr1 [m/s], dr2 [m/s], dr3 [m/s]); u = (u1 [rpm^2], u2
+    [rpm^2], u3 [rpm^2], u4 [rpm^2]); p = (m [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33
+    [kg m^2], L [m], kF1 [N/rpm^2], kF2 [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2], kM1 [N
+    m/rpm^2], kM2 [N m/rpm^2], kM3 [N m/rpm^2], kM4 [N m/rpm^2]).
+    """
     dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3 = x
     u1, u2, u3, u4 = u
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
@@ -223,7 +248,12 @@ def state_derivative_batch(x, u, p):
 def attitude_drift_scalar(x, p):
     """Drift F(x) of the attitude state, Eq. (36). Output shape (6,).
 
-    Generated from ``derivations.state.model().F``. Arguments (floats): x = (dpsi, dtheta, dphi, psi, theta, phi); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.state.model().F``. Arguments (floats): x = (dpsi [rad/s],
+    dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi [rad]); p = (m [kg], g [m/s^2],
+    I11 [kg m^2], I22 [kg m^2], I33 [kg m^2], L [m], kF1 [N/rpm^2], kF2 [N/rpm^2], kF3
+    [N/rpm^2], kF4 [N/rpm^2], kM1 [N m/rpm^2], kM2 [N m/rpm^2], kM3 [N m/rpm^2], kM4 [N
+    m/rpm^2]).
+    """
     dpsi, dtheta, dphi, psi, theta, phi = x
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = cos(phi)
@@ -252,7 +282,12 @@ def attitude_drift_scalar(x, p):
 def attitude_drift_batch(x, p):
     """Drift F(x) of the attitude state, Eq. (36). Output shape (6,).
 
-    Generated from ``derivations.state.model().F``. Arguments (arrays that broadcast; sequences indexed first): x = (dpsi, dtheta, dphi, psi, theta, phi); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.state.model().F``. Arguments (arrays that broadcast; sequences
+    indexed first): x = (dpsi [rad/s], dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi
+    [rad]); p = (m [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33 [kg m^2], L [m], kF1
+    [N/rpm^2], kF2 [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2], kM1 [N m/rpm^2], kM2 [N m/rpm^2],
+    kM3 [N m/rpm^2], kM4 [N m/rpm^2]).
+    """
     dpsi, dtheta, dphi, psi, theta, phi = x
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = numpy.cos(phi)
@@ -288,7 +323,11 @@ def attitude_drift_batch(x, p):
 def input_matrix_scalar(theta, phi, p):
     """Input matrix B_G of Eq. (37) [1/(s^2 rpm^2)]. Output shape (6, 4).
 
-    Generated from ``derivations.state.model().B_G``. Arguments (floats): theta; phi; p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.state.model().B_G``. Arguments (floats): theta [rad]; phi
+    [rad]; p = (m [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33 [kg m^2], L [m], kF1
+    [N/rpm^2], kF2 [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2], kM1 [N m/rpm^2], kM2 [N m/rpm^2],
+    kM3 [N m/rpm^2], kM4 [N m/rpm^2]).
+    """
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = cos(phi)
     _c1 = 1/I33
@@ -313,7 +352,11 @@ def input_matrix_scalar(theta, phi, p):
 def input_matrix_batch(theta, phi, p):
     """Input matrix B_G of Eq. (37) [1/(s^2 rpm^2)]. Output shape (6, 4).
 
-    Generated from ``derivations.state.model().B_G``. Arguments (arrays that broadcast; sequences indexed first): theta; phi; p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.state.model().B_G``. Arguments (arrays that broadcast;
+    sequences indexed first): theta [rad]; phi [rad]; p = (m [kg], g [m/s^2], I11 [kg m^2], I22
+    [kg m^2], I33 [kg m^2], L [m], kF1 [N/rpm^2], kF2 [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2],
+    kM1 [N m/rpm^2], kM2 [N m/rpm^2], kM3 [N m/rpm^2], kM4 [N m/rpm^2]).
+    """
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = numpy.cos(phi)
     _c1 = I33**(-1.0)
@@ -363,7 +406,13 @@ def input_matrix_batch(theta, phi, p):
 def state_jacobian_scalar(x, u, p):
     """A = df/dx of the 12-state equation. Output shape (12, 12).
 
-    Generated from ``derivations.state.model().A``. Arguments (floats): x = (dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.state.model().A``. Arguments (floats): x = (dpsi [rad/s],
+    dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi [rad], r1 [m], r2 [m], r3 [m], dr1
+    [m/s], dr2 [m/s], dr3 [m/s]); u = (u1 [rpm^2], u2 [rpm^2], u3 [rpm^2], u4 [rpm^2]); p = (m
+    [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33 [kg m^2], L [m], kF1 [N/rpm^2], kF2
+    [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2], kM1 [N m/rpm^2], kM2 [N m/rpm^2], kM3 [N m/rpm^2],
+    kM4 [N m/rpm^2]).
+    """
     dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3 = x
     u1, u2, u3, u4 = u
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
@@ -453,7 +502,13 @@ def state_jacobian_scalar(x, u, p):
 def state_jacobian_batch(x, u, p):
     """A = df/dx of the 12-state equation. Output shape (12, 12).
 
-    Generated from ``derivations.state.model().A``. Arguments (arrays that broadcast; sequences indexed first): x = (dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.state.model().A``. Arguments (arrays that broadcast; sequences
+    indexed first): x = (dpsi [rad/s], dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi
+    [rad], r1 [m], r2 [m], r3 [m], dr1 [m/s], dr2 [m/s], dr3 [m/s]); u = (u1 [rpm^2], u2
+    [rpm^2], u3 [rpm^2], u4 [rpm^2]); p = (m [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33
+    [kg m^2], L [m], kF1 [N/rpm^2], kF2 [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2], kM1 [N
+    m/rpm^2], kM2 [N m/rpm^2], kM3 [N m/rpm^2], kM4 [N m/rpm^2]).
+    """
     dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3 = x
     u1, u2, u3, u4 = u
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
@@ -688,7 +743,13 @@ def state_jacobian_batch(x, u, p):
 def input_jacobian_scalar(x, u, p):
     """B = df/du of the 12-state equation. Output shape (12, 4).
 
-    Generated from ``derivations.state.model().B``. Arguments (floats): x = (dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.state.model().B``. Arguments (floats): x = (dpsi [rad/s],
+    dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi [rad], r1 [m], r2 [m], r3 [m], dr1
+    [m/s], dr2 [m/s], dr3 [m/s]); u = (u1 [rpm^2], u2 [rpm^2], u3 [rpm^2], u4 [rpm^2]); p = (m
+    [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33 [kg m^2], L [m], kF1 [N/rpm^2], kF2
+    [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2], kM1 [N m/rpm^2], kM2 [N m/rpm^2], kM3 [N m/rpm^2],
+    kM4 [N m/rpm^2]).
+    """
     dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3 = x
     u1, u2, u3, u4 = u
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
@@ -722,7 +783,13 @@ def input_jacobian_scalar(x, u, p):
 def input_jacobian_batch(x, u, p):
     """B = df/du of the 12-state equation. Output shape (12, 4).
 
-    Generated from ``derivations.state.model().B``. Arguments (arrays that broadcast; sequences indexed first): x = (dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.state.model().B``. Arguments (arrays that broadcast; sequences
+    indexed first): x = (dpsi [rad/s], dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi
+    [rad], r1 [m], r2 [m], r3 [m], dr1 [m/s], dr2 [m/s], dr3 [m/s]); u = (u1 [rpm^2], u2
+    [rpm^2], u3 [rpm^2], u4 [rpm^2]); p = (m [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33
+    [kg m^2], L [m], kF1 [N/rpm^2], kF2 [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2], kM1 [N
+    m/rpm^2], kM2 [N m/rpm^2], kM3 [N m/rpm^2], kM4 [N m/rpm^2]).
+    """
     dpsi, dtheta, dphi, psi, theta, phi, r1, r2, r3, dr1, dr2, dr3 = x
     u1, u2, u3, u4 = u
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
@@ -805,7 +872,12 @@ def input_jacobian_batch(x, u, p):
 def rigid_body_acceleration_scalar(w, u, p):
     """Body angular acceleration dOmega/dt from Euler's equation (29) [rad/s^2]. Output shape (3,).
 
-    Generated from ``derivations.euler.angular_acceleration_from_torque``. Arguments (floats): w = (Omega1, Omega2, Omega3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.euler.angular_acceleration_from_torque``. Arguments (floats): w
+    = (Omega1 [rad/s], Omega2 [rad/s], Omega3 [rad/s]); u = (u1 [rpm^2], u2 [rpm^2], u3 [rpm^2],
+    u4 [rpm^2]); p = (m [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33 [kg m^2], L [m], kF1
+    [N/rpm^2], kF2 [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2], kM1 [N m/rpm^2], kM2 [N m/rpm^2],
+    kM3 [N m/rpm^2], kM4 [N m/rpm^2]).
+    """
     Omega1, Omega2, Omega3 = w
     u1, u2, u3, u4 = u
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
@@ -817,7 +889,12 @@ def rigid_body_acceleration_scalar(w, u, p):
 def rigid_body_acceleration_batch(w, u, p):
     """Body angular acceleration dOmega/dt from Euler's equation (29) [rad/s^2]. Output shape (3,).
 
-    Generated from ``derivations.euler.angular_acceleration_from_torque``. Arguments (arrays that broadcast; sequences indexed first): w = (Omega1, Omega2, Omega3); u = (u1, u2, u3, u4); p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.euler.angular_acceleration_from_torque``. Arguments (arrays
+    that broadcast; sequences indexed first): w = (Omega1 [rad/s], Omega2 [rad/s], Omega3
+    [rad/s]); u = (u1 [rpm^2], u2 [rpm^2], u3 [rpm^2], u4 [rpm^2]); p = (m [kg], g [m/s^2], I11
+    [kg m^2], I22 [kg m^2], I33 [kg m^2], L [m], kF1 [N/rpm^2], kF2 [N/rpm^2], kF3 [N/rpm^2],
+    kF4 [N/rpm^2], kM1 [N m/rpm^2], kM2 [N m/rpm^2], kM3 [N m/rpm^2], kM4 [N m/rpm^2]).
+    """
     Omega1, Omega2, Omega3 = w
     u1, u2, u3, u4 = u
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
@@ -833,7 +910,11 @@ def rigid_body_acceleration_batch(w, u, p):
 def rotor_layout_scalar(p):
     """Rotor positions on the body axes [m] (columns 0-2) and spin signs (column 3). Output shape (4, 4).
 
-    Generated from ``derivations.euler.rotor_positions and ROTOR_SPIN``. Arguments (floats): p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.euler.rotor_positions and ROTOR_SPIN``. Arguments (floats): p =
+    (m [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33 [kg m^2], L [m], kF1 [N/rpm^2], kF2
+    [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2], kM1 [N m/rpm^2], kM2 [N m/rpm^2], kM3 [N m/rpm^2],
+    kM4 [N m/rpm^2]).
+    """
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = -L
     return array([[0, _c0, 0, 1], [_c0, 0, 0, -1], [L, 0, 0, -1], [0, L, 0, 1]])
@@ -842,7 +923,11 @@ def rotor_layout_scalar(p):
 def rotor_layout_batch(p):
     """Rotor positions on the body axes [m] (columns 0-2) and spin signs (column 3). Output shape (4, 4).
 
-    Generated from ``derivations.euler.rotor_positions and ROTOR_SPIN``. Arguments (arrays that broadcast; sequences indexed first): p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.euler.rotor_positions and ROTOR_SPIN``. Arguments (arrays that
+    broadcast; sequences indexed first): p = (m [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33
+    [kg m^2], L [m], kF1 [N/rpm^2], kF2 [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2], kM1 [N
+    m/rpm^2], kM2 [N m/rpm^2], kM3 [N m/rpm^2], kM4 [N m/rpm^2]).
+    """
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = -L
     out = numpy.empty(numpy.broadcast_shapes(numpy.shape(L)) + (4, 4))
@@ -868,7 +953,11 @@ def rotor_layout_batch(p):
 def hover_input_scalar(p):
     """Motor speeds squared u0 [rpm^2] with zero torque and thrust m g. Output shape (4,).
 
-    Generated from ``derivations.state.hover_input``. Arguments (floats): p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.state.hover_input``. Arguments (floats): p = (m [kg], g
+    [m/s^2], I11 [kg m^2], I22 [kg m^2], I33 [kg m^2], L [m], kF1 [N/rpm^2], kF2 [N/rpm^2], kF3
+    [N/rpm^2], kF4 [N/rpm^2], kM1 [N m/rpm^2], kM2 [N m/rpm^2], kM3 [N m/rpm^2], kM4 [N
+    m/rpm^2]).
+    """
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = kF2*kM3
     _c1 = kF3*kM2
@@ -885,7 +974,11 @@ def hover_input_scalar(p):
 def hover_input_batch(p):
     """Motor speeds squared u0 [rpm^2] with zero torque and thrust m g. Output shape (4,).
 
-    Generated from ``derivations.state.hover_input``. Arguments (arrays that broadcast; sequences indexed first): p = (m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4)."""
+    Generated from ``derivations.state.hover_input``. Arguments (arrays that broadcast;
+    sequences indexed first): p = (m [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33 [kg m^2],
+    L [m], kF1 [N/rpm^2], kF2 [N/rpm^2], kF3 [N/rpm^2], kF4 [N/rpm^2], kM1 [N m/rpm^2], kM2 [N
+    m/rpm^2], kM3 [N m/rpm^2], kM4 [N m/rpm^2]).
+    """
     m, g, I11, I22, I33, L, kF1, kF2, kF3, kF4, kM1, kM2, kM3, kM4 = p
     _c0 = kF2*kM3
     _c1 = kF3*kM2
