@@ -20,6 +20,7 @@ parts:
       - file: book/lqr
   - caption: Back matter
     chapters:
+      - file: book/mechanics_check
       - file: book/conventions
       - file: book/api
       - file: book/references
