@@ -17,6 +17,7 @@ and fails with a unified diff when the committed file is stale.
 
 import argparse
 import difflib
+import re
 import sys
 import textwrap
 from dataclasses import dataclass
@@ -111,7 +112,7 @@ def specs():
             "input_matrix",
             (THETA, PHI, ("p", PARAMS)),
             M.B_G,
-            "Input matrix B_G of Eq. (37) [1/(s^2 rpm^2)]. Output shape (6, 4).",
+            "Input matrix B_G of Eq. (37) [rad/(s^2 rpm^2)]. Output shape (6, 4).",
             "derivations.state.model().B_G",
         ),
         Spec(
@@ -199,6 +200,11 @@ def _arg_doc(spec, flavour):
     return f"Arguments ({what}): " + "; ".join(parts) + "."
 
 
+def _batch_doc(doc):
+    """The docstring of the batch flavour: "Output shape (3,)" becomes "Output shape (..., 3)"."""
+    return re.sub(r"Output shape \(([^)]*?),?\)", lambda m: f"Output shape (..., {m.group(1)})", doc)
+
+
 def _entries(expr):
     return [expr[i, j] for i in range(expr.rows) for j in range(expr.cols)]
 
@@ -223,7 +229,8 @@ def _function(spec, flavour, printer):
         f"Generated from ``{spec.source}``. {_arg_doc(spec, flavour)}", width=96,
         initial_indent="    ", subsequent_indent="    ", break_on_hyphens=False,
     )
-    lines.append(f'    """{spec.doc}\n\n{body}\n    """')
+    doc = spec.doc if flavour == "scalar" else _batch_doc(spec.doc)
+    lines.append(f'    """{doc}\n\n{body}\n    """')
     lines += unpack
     for sym, sub in subexprs:
         lines.append(f"    {printer.doprint(sym)} = {printer.doprint(sub)}")

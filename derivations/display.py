@@ -35,16 +35,12 @@ _NAMES_TEX = {
     I11: "I_{11}", I22: "I_{22}", I33: "I_{33}",
 }
 
-_NAMES = {psi: r"\psi", theta: r"\theta", phi: r"\phi"}
-
 
 def _short_symbols():
     out = {}
-    for f, name in _NAMES.items():
+    for f, plain, name in ((psi, PSI, r"\psi"), (theta, THETA, r"\theta"), (phi, PHI, r"\phi")):
         for fn, letter in ((sp.cos, "c"), (sp.sin, "s")):
-            plain = sp.Symbol(str(f.func))
-            out[fn(f)] = sp.Symbol(f"{letter}{name}")
-            out[fn(plain)] = sp.Symbol(f"{letter}{name}")
+            out[fn(f)] = out[fn(plain)] = sp.Symbol(f"{letter}{name}")
     return out
 
 

@@ -99,6 +99,8 @@ def total_thrust(F):
 def angular_acceleration_from_torque(I, Omega, T):
     """dOmega/dt = I^-1 (T - Omega x I Omega): Euler's equation solved for the body acceleration.
 
+    I must be diagonal (principal axes, Eq. 23 with I_kl = 0); its inverse is taken entry by entry.
+
     With Omega as three plain symbols this is the attitude dynamics of the rotation-matrix
     formulation (dR/dt = R [Omega]_x), which has no gimbal lock.
     """

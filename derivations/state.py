@@ -48,7 +48,7 @@ __all__ = [
 
 
 def inverse_rate_matrix(theta, phi):
-    """J^-1 in closed form: (dpsi, dtheta, dphi) = J^-1 Omega. Every entry but one carries 1/cos(theta)."""
+    """J^-1 in closed form: (dpsi, dtheta, dphi) = J^-1 Omega; four of its entries carry 1/cos(theta)."""
     c, s = sp.cos, sp.sin
     return sp.Matrix(
         [

@@ -14,7 +14,7 @@ from .model import (
     linearize,
     state_derivative,
 )
-from .params import PAPER_PARAMS, QuadParams, rotor_layout
+from .params import PAPER_PARAMS, QuadParams, as_params, rotor_layout
 from .simulation import (
     PAPER_MOTOR_RPM,
     PAPER_T_SPAN,
@@ -38,6 +38,7 @@ __all__ = [
     "QuadParams",
     "PAPER_PARAMS",
     "rotor_layout",
+    "as_params",
     "state_derivative",
     "drift",
     "input_matrix",

@@ -52,7 +52,7 @@ def rotation_matrix_scalar(psi, theta, phi):
 
 
 def rotation_matrix_batch(psi, theta, phi):
-    """Arnold's operator B = R_psi R_theta R_phi, Eq. (4). Output shape (3, 3).
+    """Arnold's operator B = R_psi R_theta R_phi, Eq. (4). Output shape (..., 3, 3).
 
     Generated from ``derivations.frames.operator_B``. Arguments (arrays that broadcast;
     sequences indexed first): psi [rad]; theta [rad]; phi [rad].
@@ -93,7 +93,7 @@ def body_rates_scalar(x):
 
 
 def body_rates_batch(x):
-    """Body angular velocity Omega of Eq. (18) [rad/s]. Output shape (3,).
+    """Body angular velocity Omega of Eq. (18) [rad/s]. Output shape (..., 3).
 
     Generated from ``derivations.angular_velocity.body_rates_from_omega``. Arguments (arrays
     that broadcast; sequences indexed first): x = (dpsi [rad/s], dtheta [rad/s], dphi [rad/s],
@@ -123,7 +123,7 @@ def rate_matrix_scalar(theta, phi):
 
 
 def rate_matrix_batch(theta, phi):
-    """The matrix J(theta, phi) with Omega = J (dpsi, dtheta, dphi)^T. Output shape (3, 3).
+    """The matrix J(theta, phi) with Omega = J (dpsi, dtheta, dphi)^T. Output shape (..., 3, 3).
 
     Generated from ``derivations.angular_velocity.rate_matrix``. Arguments (arrays that
     broadcast; sequences indexed first): theta [rad]; phi [rad].
@@ -189,7 +189,7 @@ def state_derivative_scalar(x, u, p):
 
 
 def state_derivative_batch(x, u, p):
-    """Right-hand side f(x, u) of the 12-state equation (Eqs. 29, 30, 32). Output shape (12,).
+    """Right-hand side f(x, u) of the 12-state equation (Eqs. 29, 30, 32). Output shape (..., 12).
 
     Generated from ``derivations.state.model().f``. Arguments (arrays that broadcast; sequences
     indexed first): x = (dpsi [rad/s], dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi
@@ -280,7 +280,7 @@ def attitude_drift_scalar(x, p):
 
 
 def attitude_drift_batch(x, p):
-    """Drift F(x) of the attitude state, Eq. (36). Output shape (6,).
+    """Drift F(x) of the attitude state, Eq. (36). Output shape (..., 6).
 
     Generated from ``derivations.state.model().F``. Arguments (arrays that broadcast; sequences
     indexed first): x = (dpsi [rad/s], dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi
@@ -321,7 +321,7 @@ def attitude_drift_batch(x, p):
 
 
 def input_matrix_scalar(theta, phi, p):
-    """Input matrix B_G of Eq. (37) [1/(s^2 rpm^2)]. Output shape (6, 4).
+    """Input matrix B_G of Eq. (37) [rad/(s^2 rpm^2)]. Output shape (6, 4).
 
     Generated from ``derivations.state.model().B_G``. Arguments (floats): theta [rad]; phi
     [rad]; p = (m [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33 [kg m^2], L [m], kF1
@@ -350,7 +350,7 @@ def input_matrix_scalar(theta, phi, p):
 
 
 def input_matrix_batch(theta, phi, p):
-    """Input matrix B_G of Eq. (37) [1/(s^2 rpm^2)]. Output shape (6, 4).
+    """Input matrix B_G of Eq. (37) [rad/(s^2 rpm^2)]. Output shape (..., 6, 4).
 
     Generated from ``derivations.state.model().B_G``. Arguments (arrays that broadcast;
     sequences indexed first): theta [rad]; phi [rad]; p = (m [kg], g [m/s^2], I11 [kg m^2], I22
@@ -500,7 +500,7 @@ def state_jacobian_scalar(x, u, p):
 
 
 def state_jacobian_batch(x, u, p):
-    """A = df/dx of the 12-state equation. Output shape (12, 12).
+    """A = df/dx of the 12-state equation. Output shape (..., 12, 12).
 
     Generated from ``derivations.state.model().A``. Arguments (arrays that broadcast; sequences
     indexed first): x = (dpsi [rad/s], dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi
@@ -781,7 +781,7 @@ def input_jacobian_scalar(x, u, p):
 
 
 def input_jacobian_batch(x, u, p):
-    """B = df/du of the 12-state equation. Output shape (12, 4).
+    """B = df/du of the 12-state equation. Output shape (..., 12, 4).
 
     Generated from ``derivations.state.model().B``. Arguments (arrays that broadcast; sequences
     indexed first): x = (dpsi [rad/s], dtheta [rad/s], dphi [rad/s], psi [rad], theta [rad], phi
@@ -887,7 +887,7 @@ def rigid_body_acceleration_scalar(w, u, p):
 
 
 def rigid_body_acceleration_batch(w, u, p):
-    """Body angular acceleration dOmega/dt from Euler's equation (29) [rad/s^2]. Output shape (3,).
+    """Body angular acceleration dOmega/dt from Euler's equation (29) [rad/s^2]. Output shape (..., 3).
 
     Generated from ``derivations.euler.angular_acceleration_from_torque``. Arguments (arrays
     that broadcast; sequences indexed first): w = (Omega1 [rad/s], Omega2 [rad/s], Omega3
@@ -921,7 +921,7 @@ def rotor_layout_scalar(p):
 
 
 def rotor_layout_batch(p):
-    """Rotor positions on the body axes [m] (columns 0-2) and spin signs (column 3). Output shape (4, 4).
+    """Rotor positions on the body axes [m] (columns 0-2) and spin signs (column 3). Output shape (..., 4, 4).
 
     Generated from ``derivations.euler.rotor_positions and ROTOR_SPIN``. Arguments (arrays that
     broadcast; sequences indexed first): p = (m [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33
@@ -972,7 +972,7 @@ def hover_input_scalar(p):
 
 
 def hover_input_batch(p):
-    """Motor speeds squared u0 [rpm^2] with zero torque and thrust m g. Output shape (4,).
+    """Motor speeds squared u0 [rpm^2] with zero torque and thrust m g. Output shape (..., 4).
 
     Generated from ``derivations.state.hover_input``. Arguments (arrays that broadcast;
     sequences indexed first): p = (m [kg], g [m/s^2], I11 [kg m^2], I22 [kg m^2], I33 [kg m^2],

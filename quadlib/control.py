@@ -7,7 +7,7 @@ import numpy as np
 
 from ._validate import finite_array
 from .model import hover_input, hover_state, linearize
-from .params import PAPER_PARAMS, QuadParams
+from .params import PAPER_PARAMS, QuadParams, as_params
 
 __all__ = [
     "BRYSON_MAX_DEVIATION",
@@ -46,7 +46,7 @@ def bryson_weights(params=PAPER_PARAMS, integral=False):
     """
     dev = BRYSON_MAX_DEVIATION if not integral else np.r_[BRYSON_MAX_DEVIATION, BRYSON_MAX_INTEGRAL]
     Q = np.diag(1.0 / dev**2)
-    R = np.diag(1.0 / (BRYSON_MAX_INPUT_FRACTION * hover_input(params)) ** 2)
+    R = np.diag(1.0 / (BRYSON_MAX_INPUT_FRACTION * hover_input(as_params(params))) ** 2)
     return Q, R
 
 
@@ -74,18 +74,28 @@ class MotorOffset:
     """A controller whose motors run off their commanded speed by fixed amounts [rpm].
 
     The paper's asymmetry, motor 2 at +10 rpm, becomes ``MotorOffset(controller, (0, 10, 0, 0))``:
-    a persistent, unmodelled disturbance for the controller to fight.
+    a persistent, unmodelled disturbance for the controller to fight. ``controller`` is a
+    function ``u(t, x)`` or a controller with states (``n_states``, ``output``, ``update``);
+    a motor cannot turn below 0 rpm, so the offset speed is clipped there.
     """
 
     controller: object
     rpm_offset: tuple = (0.0, 10.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        offset = finite_array("rpm_offset", self.rpm_offset)
+        if offset.shape != (4,):
+            raise ValueError(f"rpm_offset must hold four motor speed offsets [rpm], got shape {offset.shape}")
+        if not callable(self.controller) and not hasattr(self.controller, "output"):
+            raise ValueError("controller must be a function u(t, x) or a controller with output(t, x, z)")
+        object.__setattr__(self, "rpm_offset", tuple(offset.tolist()))
 
     @property
     def n_states(self):
         return getattr(self.controller, "n_states", 0)
 
     def _apply(self, u):
-        return (np.sqrt(u) + np.asarray(self.rpm_offset, dtype=float)) ** 2
+        return np.maximum(np.sqrt(u) + np.asarray(self.rpm_offset), 0.0) ** 2
 
     def output(self, t, x, z):
         return self._apply(self.controller.output(t, x, z))
@@ -94,7 +104,9 @@ class MotorOffset:
         return self.controller.update(t, x, z)
 
     def __call__(self, t, x, z=None):
-        return self._apply(self.controller(t, x, z))
+        if self.n_states:
+            return self._apply(self.controller(t, x, z))
+        return self._apply(self.controller(t, x))
 
 
 @dataclass(frozen=True)
@@ -142,9 +154,14 @@ class HoverController:
         """Number of controller states (the integrators): 4 with integral action, else 0."""
         return 4 if self.integral else 0
 
+    def _error(self, x):
+        e = np.asarray(x, dtype=float) - self.x_ref
+        e[..., 3] = (e[..., 3] + np.pi) % (2 * np.pi) - np.pi  # the short way round in yaw
+        return e
+
     def output(self, t, x, z):
         """Motor command u [rpm^2], shape (4,) or (N, 4), for state(s) x and integrator state z."""
-        e = np.asarray(x, dtype=float) - self.x_ref
+        e = self._error(x)
         if self.integral:
             e = np.concatenate([e, np.asarray(z, dtype=float)], axis=-1)
         u = self.u0 - e @ self.K.T
@@ -152,9 +169,7 @@ class HoverController:
 
     def update(self, t, x, z):
         """dz/dt: the errors of r1, r2, r3 and psi, shape (4,) or (N, 4)."""
-        x = np.asarray(x, dtype=float)
-        idx = list(INTEGRATED_STATES)
-        return x[..., idx] - self.x_ref[idx]
+        return self._error(x)[..., list(INTEGRATED_STATES)]
 
     def __call__(self, t, x, z=None):
         if self.integral and z is None:
@@ -177,7 +192,7 @@ def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False
 
     Parameters
     ----------
-    params : QuadParams, optional
+    params : QuadParams or mapping, optional
     Q : array_like, shape (12, 12) or (16, 16), optional
         State weight, symmetric positive semi-definite; default by Bryson's rule
         (``bryson_weights``). With ``integral`` the last four rows weight the integrated errors.
@@ -185,7 +200,7 @@ def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False
         Input weight [1/rpm^4], symmetric positive definite; default by Bryson's rule.
     x_ref : array_like, shape (12,), optional
         Hover point to hold: any position and yaw, zero rates, pitch, roll and velocity.
-        Default: r = (0, 0, 3) m, psi = 0.
+        Default: r = (0, 0, 3) m, psi = 0. Yaw errors are taken the short way round.
     integral : bool, optional
         Add integral action on r1, r2, r3 and psi, which removes steady offsets under
         constant disturbances.
@@ -203,7 +218,8 @@ def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False
     ------
     ValueError
         For weights of the wrong shape, not symmetric, Q not positive semi-definite or R not
-        positive definite, an ``x_ref`` that is not a hover point, or bad ``rpm_limits``.
+        positive definite, weights that leave the closed loop unstable, an ``x_ref`` that is
+        not a hover point, or bad ``rpm_limits``.
 
     Examples
     --------
@@ -215,8 +231,7 @@ def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False
     """
     import control
 
-    if not isinstance(params, QuadParams):
-        raise ValueError(f"params must be a QuadParams, got {type(params).__name__}")
+    params = as_params(params)
     x_ref = hover_state() if x_ref is None else finite_array("x_ref", x_ref).copy()
     if x_ref.shape != (12,):
         raise ValueError(f"x_ref must have shape (12,), got shape {x_ref.shape}")
@@ -227,7 +242,10 @@ def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False
     if rpm_limits is None:
         u_min, u_max = 0.0, np.inf
     else:
-        lo, hi = (float(v) for v in finite_array("rpm_limits", rpm_limits))
+        limits = finite_array("rpm_limits", rpm_limits)
+        if limits.shape != (2,):
+            raise ValueError(f"rpm_limits must be a pair (low, high) [rpm], got {rpm_limits!r}")
+        lo, hi = (float(v) for v in limits)
         if not 0 <= lo < np.sqrt(u0).min() <= np.sqrt(u0).max() < hi:
             raise ValueError(f"rpm_limits must satisfy 0 <= low < hover speed < high, got {rpm_limits!r}")
         u_min, u_max = lo**2, hi**2
@@ -243,9 +261,17 @@ def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False
     Q, R = check_weights(Q_default if Q is None else Q, R_default if R is None else R, n)
 
     D = np.diag(u0)  # u = D v
-    K_v, P, _ = control.lqr(A, B @ D, Q, D @ R @ D)
+    try:
+        K_v, P, _ = control.lqr(A, B @ D, Q, D @ R @ D)
+    except (ValueError, np.linalg.LinAlgError) as err:
+        raise ValueError(f"Q and R admit no stabilising LQR (is every mode weighted in Q?): {err}") from None
     K = D @ np.asarray(K_v)
     poles = np.linalg.eigvals(A - B @ K)
+    if poles.real.max() >= -1e-9:
+        raise ValueError(
+            f"Q leaves a mode unweighted: the closed loop has a pole at {poles[poles.real.argmax()]:.3g} 1/s; "
+            "weight every state that must return to x_ref"
+        )
     return HoverController(
         K=K, Q=Q, R=R, A=A, B=B, P=np.asarray(P), x_ref=x_ref, u0=u0, poles=poles,
         u_min=u_min, u_max=u_max, integral=integral, params=params,

@@ -135,7 +135,7 @@ def euler_angles(B):
     Returns
     -------
     angles : ndarray, shape (3,) or (..., 3)
-        ``(psi, theta, phi)`` [rad] with psi, phi in (-pi, pi] and theta in [-pi/2, pi/2]. At
+        ``(psi, theta, phi)`` [rad] with psi, phi in [-pi, pi] and theta in [-pi/2, pi/2]. At
         theta = +-pi/2 only psi - phi (or psi + phi) is defined; the split returned there is
         arbitrary.
 

@@ -10,14 +10,12 @@ the squared motor speeds ``u_i = omega_Mi^2`` [rpm^2] of Eq. (35).
 """
 
 from math import cos
-from collections.abc import Mapping
-from dataclasses import replace
 
 import numpy as np
 
 from . import _generated as gen
 from ._validate import finite_array, state_array
-from .params import PAPER_PARAMS, QuadParams
+from .params import PAPER_PARAMS, QuadParams, as_params
 
 __all__ = [
     "COS_THETA_MIN",
@@ -41,18 +39,6 @@ HOVER_ALTITUDE = 3.0
 
 class GimbalLockError(ValueError):
     """The pitch angle is at (or within COS_THETA_MIN of) +-90 degrees, where Eq. (32) is singular."""
-
-
-def _params(params):
-    if type(params) is QuadParams:
-        return params
-    if params is None:
-        return PAPER_PARAMS
-    if isinstance(params, QuadParams):
-        return params
-    if isinstance(params, Mapping):  # python-control passes a dict of overrides
-        return replace(PAPER_PARAMS, **params) if params else PAPER_PARAMS
-    raise ValueError(f"params must be a QuadParams or a mapping of its fields, got {type(params).__name__}")
 
 
 def _gimbal_error(theta):
@@ -133,7 +119,7 @@ def state_derivative(t, x, u, params=PAPER_PARAMS):
     >>> bool(np.allclose(state_derivative(0.0, hover_state(), hover_input()), 0.0, atol=1e-12))
     True
     """
-    p = params if type(params) is QuadParams else _params(params)
+    p = params if type(params) is QuadParams else as_params(params)
     # Fast path: float ndarrays of the right shape, as solve_ivp passes them.
     if type(x) is np.ndarray and x.shape == _S12 and x.dtype is _F64:
         xs = x.tolist()
@@ -181,7 +167,7 @@ def drift(x, params=PAPER_PARAMS):
     ----------
     x : array_like, shape (6,), (12,), (..., 6) or (..., 12)
         State beginning with ``(dpsi, dtheta, dphi [rad/s], psi, theta, phi [rad])``.
-    params : QuadParams, optional
+    params : QuadParams or mapping, optional
         Only the inertias enter F.
 
     Returns
@@ -205,7 +191,7 @@ def drift(x, params=PAPER_PARAMS):
     >>> drift([0.0, 0, 0, 0, 0, 0]).tolist()
     [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     """
-    p = _params(params)
+    p = as_params(params)
     x = state_array("x", x)
     _check_gimbal(x[..., 4])
     if x.ndim == 1:
@@ -220,7 +206,8 @@ def input_matrix(x, params=PAPER_PARAMS):
     ----------
     x : array_like, shape (6,), (12,), (..., 6) or (..., 12)
         State; only theta and phi (entries 4 and 5) enter B_G.
-    params : QuadParams, optional
+    params : QuadParams or mapping, optional
+        Vehicle parameters (default ``PAPER_PARAMS``); a mapping overrides its fields.
 
     Returns
     -------
@@ -245,7 +232,7 @@ def input_matrix(x, params=PAPER_PARAMS):
     >>> (input_matrix([0.0] * 6)[2] != 0).tolist()
     [True, False, False, True]
     """
-    p = _params(params)
+    p = as_params(params)
     x = state_array("x", x)
     _check_gimbal(x[..., 4])
     if x.ndim == 1:
@@ -258,7 +245,8 @@ def hover_input(params=PAPER_PARAMS):
 
     Parameters
     ----------
-    params : QuadParams, optional
+    params : QuadParams or mapping, optional
+        Vehicle parameters (default ``PAPER_PARAMS``); a mapping overrides its fields.
 
     Returns
     -------
@@ -276,7 +264,7 @@ def hover_input(params=PAPER_PARAMS):
     >>> np.sqrt(hover_input()).round(1).tolist()  # rpm
     [4762.5, 4762.5, 4762.5, 4762.5]
     """
-    return gen.hover_input_scalar(_params(params)._args)
+    return gen.hover_input_scalar(as_params(params)._args)
 
 
 def hover_state(altitude=HOVER_ALTITUDE):
@@ -288,8 +276,11 @@ def hover_state(altitude=HOVER_ALTITUDE):
     >>> float(hover_state()[8])
     3.0
     """
+    h = finite_array("altitude", altitude)
+    if h.ndim != 0:
+        raise ValueError(f"altitude must be a single number [m], got shape {h.shape}")
     x = np.zeros(12)
-    x[8] = float(finite_array("altitude", altitude))
+    x[8] = float(h)
     return x
 
 
@@ -298,7 +289,8 @@ def linearize(params=PAPER_PARAMS, x0=None, u0=None):
 
     Parameters
     ----------
-    params : QuadParams, optional
+    params : QuadParams or mapping, optional
+        Vehicle parameters (default ``PAPER_PARAMS``); a mapping overrides its fields.
     x0 : array_like, shape (12,), optional
         Operating point; default ``hover_state()`` (level, at rest, r = (0, 0, 3) m).
     u0 : array_like, shape (4,), optional
@@ -328,7 +320,7 @@ def linearize(params=PAPER_PARAMS, x0=None, u0=None):
     >>> A.shape, B.shape
     ((12, 12), (12, 4))
     """
-    p = _params(params)
+    p = as_params(params)
     xs = _vector("x0", hover_state() if x0 is None else x0, 12)
     us = _vector("u0", hover_input(p) if u0 is None else u0, 4)
     if min(us) < 0.0:

@@ -2,9 +2,11 @@
 """Physical parameters of the quadcopter, with units and sources, validated on construction."""
 
 import math
-from dataclasses import dataclass, field, fields
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+from functools import lru_cache
 
-__all__ = ["QuadParams", "PAPER_PARAMS", "rotor_layout"]
+__all__ = ["QuadParams", "PAPER_PARAMS", "rotor_layout", "as_params"]
 
 
 def _unit(unit, source):
@@ -114,12 +116,57 @@ PAPER_PARAMS = QuadParams(
 )
 
 
+def as_params(params, name="params"):
+    """``params`` as a QuadParams: a QuadParams itself, None (the paper's vehicle), or a mapping
+    of field overrides on ``PAPER_PARAMS`` (python-control passes its ``params`` dict this way).
+
+    Raises
+    ------
+    ValueError
+        For anything else, or a mapping with keys that are not fields, naming them.
+
+    Examples
+    --------
+    >>> from quadlib import as_params
+    >>> as_params({"m": 2.0}).m
+    2.0
+    """
+    if type(params) is QuadParams:
+        return params
+    if params is None:
+        return PAPER_PARAMS
+    if isinstance(params, QuadParams):
+        return params
+    if isinstance(params, Mapping):
+        if not params:
+            return PAPER_PARAMS
+        try:
+            return _overridden(tuple(sorted(params.items())))
+        except TypeError:  # unhashable values (lists): build without the cache
+            return _override(params)
+    hint = " (linearize takes params first: linearize(params, x0, u0))" if hasattr(params, "shape") else ""
+    raise ValueError(f"{name} must be a QuadParams or a mapping of its fields, got {type(params).__name__}{hint}")
+
+
+def _override(mapping):
+    names = {f.name for f in fields(QuadParams) if f.init}
+    unknown = sorted(set(mapping) - names)
+    if unknown:
+        raise ValueError(f"params has unknown fields {unknown}; the fields are {sorted(names)}")
+    return replace(PAPER_PARAMS, **mapping)
+
+
+@lru_cache(maxsize=64)
+def _overridden(items):
+    return _override(dict(items))
+
+
 def rotor_layout(params=PAPER_PARAMS):
     """Where the rotors sit and which way they spin (the "+" frame of the Euler chapter).
 
     Parameters
     ----------
-    params : QuadParams, optional
+    params : QuadParams or mapping, optional
         Only the arm length L enters.
 
     Returns
@@ -140,7 +187,6 @@ def rotor_layout(params=PAPER_PARAMS):
     """
     from . import _generated as gen
 
-    if not isinstance(params, QuadParams):
-        raise ValueError(f"params must be a QuadParams, got {type(params).__name__}")
+    params = as_params(params)
     layout = gen.rotor_layout_scalar(params._args).astype(float)
     return layout[:, :3], layout[:, 3]

@@ -13,7 +13,7 @@ from . import _generated as gen
 from ._validate import finite_array
 from .kinematics import body_rates, euler_angles, rate_matrix, rotation_matrix
 from .model import COS_THETA_MIN, GimbalLockError, drift, hover_state, input_matrix, state_derivative
-from .params import PAPER_PARAMS, QuadParams
+from .params import PAPER_PARAMS, as_params
 
 __all__ = [
     "PAPER_X0",
@@ -168,8 +168,9 @@ def _check_span(t_span, t_eval):
 
 def _check_tolerances(rtol, atol):
     for name, value in (("rtol", rtol), ("atol", atol)):
-        if not (np.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        arr = finite_array(name, value)
+        if arr.ndim > 1 or (arr.ndim == 1 and name == "rtol") or not (arr > 0).all():
+            raise ValueError(f"{name} must be a positive finite number (atol may be one per state), got {value!r}")
 
 
 def _ground(t, x):
@@ -208,7 +209,7 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
         state z, such as ``lqr_hover(integral=True)``) is integrated together with x, from z = 0.
     t_span : (float, float)
         Start and end time [s], with ``tf > t0``.
-    params : QuadParams, optional
+    params : QuadParams or mapping, optional
         Vehicle parameters; default ``PAPER_PARAMS``.
     t_eval : array_like, shape (M,), optional
         Times [s] at which to store the solution; default: the solver's own steps.
@@ -250,8 +251,7 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
     x0 = _check_x0(x0)
     t_span, t_eval = _check_span(t_span, t_eval)
     _check_tolerances(rtol, atol)
-    if not isinstance(params, QuadParams):
-        raise ValueError(f"params must be a QuadParams, got {type(params).__name__}")
+    params = as_params(params)
     nz = int(getattr(u, "n_states", 0) or 0)
     if nz:
         return _simulate_dynamic(x0, u, nz, t_span, params, t_eval, method, rtol, atol, stop_at_ground)
@@ -339,7 +339,11 @@ class RotationMatrixResult:
 
     @property
     def angles(self):
-        """Tait-Bryan angles (psi, theta, phi) [rad] of R, shape (N, 3); defined through gimbal lock."""
+        """Tait-Bryan angles (psi, theta, phi) [rad] of R, shape (N, 3).
+
+        Defined at every sample, but wrapped to [-pi, pi] and discontinuous where the motion
+        passes gimbal lock (use ``numpy.unwrap`` for plots).
+        """
         return euler_angles(self.R)
 
     @property
@@ -350,7 +354,11 @@ class RotationMatrixResult:
 
     @property
     def x(self):
-        """The equivalent 12-state trajectory, shape (N, 12); raises GimbalLockError if it passes lock."""
+        """The equivalent 12-state trajectory, shape (N, 12).
+
+        Raises GimbalLockError if a sample lies at gimbal lock. Between samples the angles may
+        pass through it: there psi and phi jump by pi, as ``angles`` shows.
+        """
         return _to_euler_state(self.R, self.Omega, self.r, self.v)
 
 
@@ -370,7 +378,9 @@ def simulate_rotation_matrix(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None,
     The state is (R, Omega, r, v) with dR/dt = R [Omega]_x (the angular-velocity chapter),
     Euler's equation (29) for dOmega/dt (generated from ``derivations.euler``) and Eq. (30) for
     the translation. Arguments are as for ``simulate``; ``x0`` is the usual 12-state, converted
-    to R and Omega, and a callable ``u(t, x)`` receives the equivalent 12-state.
+    to R and Omega. A callable ``u(t, x)`` receives the equivalent Euler-angle 12-state, which is
+    undefined at gimbal lock: a feedback that needs the state there raises GimbalLockError.
+    Controllers with internal states are not accepted (use ``simulate``).
 
     Returns
     -------
@@ -394,9 +404,12 @@ def simulate_rotation_matrix(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None,
     x0 = finite_array("x0", x0)
     if x0.shape != (12,):
         raise ValueError(f"x0 must have shape (12,), got shape {x0.shape}")
+    if getattr(u, "n_states", 0):
+        raise ValueError("simulate_rotation_matrix takes static inputs only; use simulate for a controller with states")
     u_of, u_const = _input_function(u)
     t_span, t_eval = _check_span(t_span, t_eval)
     _check_tolerances(rtol, atol)
+    params = as_params(params)
     p = params._args
     m, g = params.m, params.g
     kF = np.array(params.kF)
@@ -426,9 +439,11 @@ def simulate_rotation_matrix(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None,
     if sol.status < 0:
         raise ValueError(f"integration failed at t = {sol.t[-1]:.6g} s: {sol.message}")
     crash = float(sol.t_events[0][0]) if stop_at_ground and sol.t_events[0].size else None
-    Y = sol.y.T
+    t_out, Y = np.asarray(sol.t, dtype=float), np.asarray(sol.y, dtype=float).reshape(18, -1).T
+    if crash is not None and (t_out.size == 0 or t_out[-1] < crash):
+        t_out, Y = np.append(t_out, crash), np.vstack([Y, sol.y_events[0][0]])
     return RotationMatrixResult(
-        t=sol.t, R=Y[:, :9].reshape(-1, 3, 3), Omega=Y[:, 9:12], r=Y[:, 12:15], v=Y[:, 15:18],
+        t=t_out, R=Y[:, :9].reshape(-1, 3, 3), Omega=Y[:, 9:12], r=Y[:, 12:15], v=Y[:, 15:18],
         crash_time=crash, status=sol.status, message=sol.message, nfev=sol.nfev,
     )
 
@@ -464,7 +479,7 @@ def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=No
         feedback ``u(t, X) -> (N, 4)`` evaluated on the whole batch X, shape (N, 12).
     t_span : (float, float)
         Start and end time [s]; the step is shortened so that it divides the span.
-    params : QuadParams, optional
+    params : QuadParams or mapping, optional
     dt : float, optional
         Largest step [s]; default 1e-3.
     save_every : int, optional
@@ -499,11 +514,13 @@ def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=No
         uu = finite_array("u", u)
         if uu.shape not in ((4,), (x.shape[0], 4)):
             raise ValueError(f"u must have shape (4,) or ({x.shape[0]}, 4), got shape {uu.shape}")
+        if (uu < 0).any():
+            raise ValueError("u holds squared motor speeds [rpm^2] and must be non-negative")
         feedback = None
     (t0, tf), _ = _check_span(t_span, None)
-    if not (np.isfinite(dt) and dt > 0):
+    if not isinstance(dt, (int, float, np.floating, np.integer)) or not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a positive finite number [s], got {dt!r}")
-    n = int(np.ceil((tf - t0) / dt - 1e-12))
+    n = max(1, int(np.ceil((tf - t0) / dt - 1e-12)))
     h = (tf - t0) / n
     if save_every is not None and (int(save_every) != save_every or save_every < 1):
         raise ValueError(f"save_every must be a positive integer, got {save_every!r}")
@@ -522,8 +539,6 @@ def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=No
         k4 = f(tk + h, x + h * k3)
         x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if (save_every and k % save_every == 0) or k == n:
-            if k == n and save_every and k % save_every == 0 and ts[-1] == t0 + k * h:
-                continue
             ts.append(t0 + k * h)
             xs.append(x.copy())
     return BatchResult(t=np.array(ts), x=np.stack(xs))
@@ -543,7 +558,7 @@ def simulate_two_stage(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, rtol=
     u : array_like, shape (4,)
         Constant squared motor speeds [rpm^2].
     t_span : (float, float)
-    params : QuadParams, optional
+    params : QuadParams or mapping, optional
     t_eval : array_like, shape (M,), optional
         Output times [s]; default 301 points over t_span.
     rtol, atol : float, optional
@@ -566,6 +581,7 @@ def simulate_two_stage(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, rtol=
     (t0, tf), t_eval = _check_span(t_span, t_eval)
     t_eval = np.linspace(t0, tf, 301) if t_eval is None else t_eval
     _check_tolerances(rtol, atol)
+    params = as_params(params)
 
     def attitude(t, q):
         return drift(q, params) + input_matrix(q, params) @ u

@@ -9,19 +9,18 @@ from quadlib import PAPER_X0, MotorOffset, bryson_weights, lqr_hover, simulate
 control = pytest.importorskip("control")
 
 
-def test_gain_equals_control_lqr_in_the_original_units():
-    """K = R^-1 B^T P for the unscaled problem, with P from an independently scaled solve."""
+def test_gain_equals_the_lqr_gain_in_the_original_units():
+    """An independent route: scipy's CARE solver on inputs scaled uniformly (not by u0)."""
+    from scipy.linalg import solve_continuous_are
+
     ctrl = lqr_hover()
     A, B = quadlib.linearize()
     Q, R = bryson_weights()
-    D = np.diag(quadlib.hover_input())
-    K_v, P, _ = control.lqr(A, B @ D, Q, D @ R @ D)
-    np.testing.assert_allclose(ctrl.K, D @ K_v, rtol=1e-12)
-    np.testing.assert_allclose(ctrl.K, np.linalg.solve(R, B.T @ P), rtol=1e-8)
-    np.testing.assert_allclose(ctrl.P, P, rtol=1e-12)
-    # The unscaled problem is the same mathematics but the solvers reject it here.
-    with pytest.raises(ValueError):
-        control.lqr(A, B, Q, R)
+    s = 1e7  # u = s w: a different scaling from lqr_hover's diag(u0)
+    P = solve_continuous_are(A, B * s, Q, R * s**2)
+    K = np.linalg.solve(R, B.T @ P)  # the LQR gain of the unscaled problem
+    np.testing.assert_allclose(ctrl.K, K, rtol=1e-7, atol=1e-9 * np.abs(K).max())
+    np.testing.assert_allclose(ctrl.P, P, rtol=1e-7, atol=1e-9 * np.abs(P).max())
 
 
 @pytest.mark.parametrize("integral", [False, True])
@@ -62,11 +61,6 @@ def test_integral_action_removes_the_motor_2_offset():
     assert with_i.z.shape == (1, 4)
 
 
-def test_open_loop_under_the_same_asymmetry_crashes():
-    res = simulate(PAPER_X0, np.array(quadlib.PAPER_MOTOR_RPM) ** 2, (0.0, 5.0), stop_at_ground=True)
-    assert res.crash_time is not None and res.crash_time < 3.1
-
-
 def test_output_is_clipped_to_the_limits():
     c = lqr_hover(rpm_limits=(1000.0, 6000.0))
     x = c.x_ref.copy()
@@ -95,7 +89,7 @@ def test_batch_output_matches_scalar(rng):
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        (dict(Q=np.eye(11)), "Q must have shape"),
+        (dict(Q=np.eye(11)), "^Q must have shape"),
         (dict(Q=np.triu(np.ones((12, 12)))), "Q must be symmetric"),
         (dict(Q=-np.eye(12)), "positive semi-definite"),
         (dict(R=np.eye(3)), "R must have shape"),
@@ -109,6 +103,11 @@ def test_batch_output_matches_scalar(rng):
         (dict(x_ref=np.zeros(5)), "x_ref"),
         (dict(rpm_limits=(5000.0, 6000.0)), "rpm_limits"),
         (dict(params="paper"), "params"),
+        (dict(params={"mass": 2.0}), "unknown fields"),
+        (dict(rpm_limits=(1.0, 2.0, 3.0)), "rpm_limits must be a pair"),
+        (dict(rpm_limits=6000.0), "rpm_limits must be a pair"),
+        (dict(Q=np.zeros((12, 12))), "Q leaves a mode unweighted|no stabilising"),
+        (dict(Q=np.diag([1.0] * 3 + [0.0] + [1.0] * 8)), "Q leaves a mode unweighted|no stabilising"),
     ],
 )
 def test_bad_weights_and_options_raise_value_error(kwargs, match):
@@ -119,3 +118,30 @@ def test_bad_weights_and_options_raise_value_error(kwargs, match):
 def test_integral_controller_needs_its_state():
     with pytest.raises(ValueError, match="integrator state"):
         lqr_hover(integral=True)(0.0, PAPER_X0)
+
+
+def test_yaw_error_is_taken_the_short_way_round():
+    x_ref = quadlib.hover_state()
+    x_ref[3] = np.pi - 0.05
+    c = lqr_hover(x_ref=x_ref)
+    x = x_ref.copy()
+    x[3] = -np.pi + 0.05  # 0.1 rad away across +-pi
+    res = simulate(x, c, (0.0, 15.0))
+    turned = np.abs(np.diff(np.unwrap(res.psi))).sum()
+    assert turned < 0.2
+    x[3] = x_ref[3] + 2 * np.pi  # the same attitude
+    np.testing.assert_allclose(c(0.0, x), c.u0, rtol=1e-12)
+
+
+def test_motor_offset_with_a_plain_function_and_clipping():
+    u0 = quadlib.hover_input()
+    shifted = MotorOffset(lambda t, x: u0, (0.0, 10.0, 0.0, -1e5))
+    out = shifted(0.0, PAPER_X0)
+    np.testing.assert_allclose(out[:3], (np.sqrt(u0[:3]) + [0.0, 10.0, 0.0]) ** 2)
+    assert out[3] == 0.0  # a motor cannot turn backwards
+    res = simulate(PAPER_X0, shifted, (0.0, 0.1))
+    assert res.status == 0
+    with pytest.raises(ValueError, match="rpm_offset must hold four"):
+        MotorOffset(lambda t, x: u0, (0.0, 10.0))
+    with pytest.raises(ValueError, match="controller must be"):
+        MotorOffset(3.0)

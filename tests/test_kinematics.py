@@ -86,8 +86,8 @@ def test_B_is_orthonormal_with_unit_determinant(psi, theta, phi):
 
 @settings(deadline=None, max_examples=200)
 @given(angle, angle, angle, st.floats(-50, 50), st.floats(-50, 50), st.floats(-50, 50))
-def test_body_rates_have_the_length_of_omega(psi, theta, phi, dpsi, dtheta, dphi):
-    """|Omega| = |omega|: B^T is an isometry, and omega is built from the rates and unit axes."""
+def test_B_Omega_is_the_sum_of_rates_along_their_axes(psi, theta, phi, dpsi, dtheta, dphi):
+    """omega = B Omega equals Eq. (13): each angle rate along the axis it turns about."""
     Omega = quadlib.body_rates([dpsi, dtheta, dphi, psi, theta, phi])
     B = quadlib.rotation_matrix(psi, theta, phi)
     omega = B @ Omega
@@ -114,17 +114,32 @@ def test_body_rates_ignore_the_translational_states(rng):
 @pytest.mark.parametrize(
     "call, name",
     [
-        (lambda: quadlib.rotation_matrix(np.nan, 0, 0), "psi"),
-        (lambda: quadlib.rotation_matrix(0, np.inf, 0), "theta"),
-        (lambda: quadlib.rotation_matrix(0, 0, "x"), "phi"),
+        (lambda: quadlib.rotation_matrix(np.nan, 0, 0), "^psi must be finite"),
+        (lambda: quadlib.rotation_matrix(0, np.inf, 0), "^theta must be finite"),
+        (lambda: quadlib.rotation_matrix(0, 0, "x"), "^phi must be a real number"),
         (lambda: quadlib.rotation_matrix(np.zeros(3), np.zeros(4), 0), "broadcast"),
-        (lambda: quadlib.body_rates(np.zeros(5)), "x"),
-        (lambda: quadlib.body_rates(np.zeros((3, 7))), "x"),
-        (lambda: quadlib.body_rates(1.0), "x"),
-        (lambda: quadlib.body_rates([0, 0, 0, 0, np.nan, 0]), "x"),
-        (lambda: quadlib.rate_matrix(0, -np.inf), "phi"),
+        (lambda: quadlib.body_rates(np.zeros(5)), "^x must have shape"),
+        (lambda: quadlib.body_rates(np.zeros((3, 7))), "^x must have shape"),
+        (lambda: quadlib.body_rates(1.0), "^x must have shape"),
+        (lambda: quadlib.body_rates([0, 0, 0, 0, np.nan, 0]), "^x must be finite"),
+        (lambda: quadlib.rate_matrix(0, -np.inf), "^phi must be finite"),
+        (lambda: quadlib.euler_angles(np.eye(2)), "^B must have shape"),
     ],
 )
 def test_bad_input_raises_value_error_naming_it(call, name):
     with pytest.raises(ValueError, match=name):
         call()
+
+
+def test_euler_angles_inverts_rotation_matrix(rng):
+    a = rng.uniform([-np.pi, -1.5, -np.pi], [np.pi, 1.5, np.pi], size=(200, 3))
+    B = quadlib.rotation_matrix(a[:, 0], a[:, 1], a[:, 2])
+    np.testing.assert_allclose(quadlib.euler_angles(B), a, atol=1e-12)
+
+
+def test_unit_conversions_round_trip(rng):
+    rpm = rng.uniform(0, 10000, 20)
+    np.testing.assert_allclose(quadlib.rad_s_to_rpm(quadlib.rpm_to_rad_s(rpm)), rpm, rtol=1e-15)
+    assert float(quadlib.rpm_to_rad_s(60.0)) == pytest.approx(2 * np.pi, rel=1e-15)
+    with pytest.raises(ValueError, match="^speed"):
+        quadlib.rpm_to_rad_s(np.nan)

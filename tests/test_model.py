@@ -42,6 +42,42 @@ def lambdified(name):
     return sp.lambdify(spec.flat_args, spec.expr, modules="numpy", cse=False)
 
 
+@pytest.mark.parametrize("name", ["attitude_drift", "rigid_body_acceleration", "hover_input", "rotor_layout"])
+def test_other_generated_functions_equal_lambdify(rng, name):
+    from quadlib import _generated as gen
+
+    spec = SPECS[name]
+    f = lambdified(name)
+    for _ in range(20):
+        p = random_params(rng)
+        groups = {"x": rng.normal(size=6), "w": rng.normal(size=3), "u": random_inputs(rng, 1)[0], "p": p._args}
+        args = [groups[a[0]] for a in spec.args]
+        expected = np.array(f(*np.concatenate([np.ravel(a) for a in args])), dtype=float).reshape(spec.expr.shape)
+        for flavour in ("scalar", "batch"):
+            got = getattr(gen, f"{name}_{flavour}")(*[list(a) for a in args])
+            np.testing.assert_allclose(np.reshape(got, expected.shape), expected, rtol=1e-12, atol=1e-12)
+
+
+def test_rotor_layout_matches_the_derivation():
+    from derivations import euler
+
+    from derivations.symbols import L
+
+    positions, spin = quadlib.rotor_layout()
+    expected = np.array([[float(c.subs(L, PAPER_PARAMS.L)) for c in r] for r in euler.rotor_positions(L)])
+    np.testing.assert_allclose(positions, expected)
+    np.testing.assert_array_equal(spin, euler.ROTOR_SPIN)
+
+
+def test_params_mappings_are_accepted_across_the_api():
+    heavy = {"m": 2.0}
+    u0 = quadlib.hover_input(heavy)
+    np.testing.assert_allclose(u0, quadlib.hover_input(replace(PAPER_PARAMS, m=2.0)))
+    np.testing.assert_allclose(quadlib.state_derivative(0.0, quadlib.hover_state(), u0, heavy), 0.0, atol=1e-12)
+    assert quadlib.simulate(quadlib.PAPER_X0, u0, (0.0, 1.0), heavy).r[-1, 2] == pytest.approx(3.0, abs=1e-9)
+    assert quadlib.lqr_hover(heavy).u0[0] == pytest.approx(u0[0])
+
+
 @pytest.mark.parametrize("name", ["state_derivative", "state_jacobian", "input_jacobian"])
 def test_generated_state_functions_equal_lambdify(rng, name):
     f = lambdified(name)
@@ -90,7 +126,7 @@ def test_euler_route_equals_lagrange_route_at_random_states(rng):
     """Solve Lagrange's equations M(q) ddq = Q - c(q, dq) numerically; compare with Euler's route."""
     from derivations import angular_velocity as av
     from derivations import euler, frames, lagrange
-    from derivations.symbols import angle_accels, angles, g, kF, kM, L, m, position, to_state_symbols, u, psi, theta, phi
+    from derivations.symbols import angles, g, kF, kM, L, m, position, to_state_symbols, u, psi, theta, phi
     from derivations.symbols import DDPSI, DDTHETA, DDPHI, INPUTS, PARAMS, STATE
 
     B = frames.operator_B(psi, theta, phi)
@@ -222,19 +258,22 @@ def test_quadparams_is_frozen_and_records_units():
 @pytest.mark.parametrize(
     "call, match",
     [
-        (lambda: quadlib.state_derivative(0, np.zeros(11), np.zeros(4)), "x"),
-        (lambda: quadlib.state_derivative(0, np.zeros(12), np.zeros(3)), "u"),
-        (lambda: quadlib.state_derivative(0, np.full(12, np.nan), np.zeros(4)), "x"),
-        (lambda: quadlib.state_derivative(0, np.zeros(12), [0, 0, np.inf, 0]), "u"),
+        (lambda: quadlib.state_derivative(0, np.zeros(11), np.zeros(4)), "^x must have shape"),
+        (lambda: quadlib.state_derivative(0, np.zeros(12), np.zeros(3)), "^u must have shape"),
+        (lambda: quadlib.state_derivative(0, np.full(12, np.nan), np.zeros(4)), "^x must be finite"),
+        (lambda: quadlib.state_derivative(0, np.zeros(12), [0, 0, np.inf, 0]), "^u must be finite"),
         (lambda: quadlib.state_derivative(0, np.zeros(12), [0, -1.0, 0, 0]), "non-negative"),
         (lambda: quadlib.state_derivative(0, np.zeros((5, 12)), -np.ones(4)), "non-negative"),
-        (lambda: quadlib.state_derivative(0, np.zeros((5, 11)), np.ones(4)), "x"),
-        (lambda: quadlib.state_derivative(0, np.zeros(12), np.zeros(4), params="paper"), "params"),
-        (lambda: quadlib.drift(np.zeros(7)), "x"),
-        (lambda: quadlib.input_matrix([0, 0, 0, 0, 0, np.nan]), "x"),
-        (lambda: quadlib.linearize(x0=np.zeros(3)), "x0"),
-        (lambda: quadlib.linearize(u0=[1, 1, 1, -1]), "u0"),
-        (lambda: quadlib.hover_state(np.nan), "altitude"),
+        (lambda: quadlib.state_derivative(0, np.zeros((5, 11)), np.ones(4)), "^x must have shape"),
+        (lambda: quadlib.state_derivative(0, np.zeros(12), np.zeros(4), params="paper"), "^params must be"),
+        (lambda: quadlib.state_derivative(0, np.zeros(12), np.zeros(4), {"mass": 2.0}), "unknown fields"),
+        (lambda: quadlib.drift(np.zeros(7)), "^x must have shape"),
+        (lambda: quadlib.input_matrix([0, 0, 0, 0, 0, np.nan]), "^x must be finite"),
+        (lambda: quadlib.linearize(x0=np.zeros(3)), "^x0 must have shape"),
+        (lambda: quadlib.linearize(u0=[1, 1, 1, -1]), "^u0 holds"),
+        (lambda: quadlib.linearize(np.zeros(12)), "linearize takes params first"),
+        (lambda: quadlib.hover_state(np.nan), "^altitude must be finite"),
+        (lambda: quadlib.hover_state([1.0, 2.0]), "^altitude must be a single number"),
     ],
 )
 def test_bad_input_raises_value_error(call, match):

@@ -24,7 +24,9 @@ def test_paper_run_physics_signs():
     assert res.theta[-1] > 0.5  # rotor 2 (on -E1) is faster: nose down, pitch grows positive
     assert res.psi[-1] < 0  # unbalanced reaction moment of rotor 2
     assert res.r[-1, 0] > 1.0  # tilted thrust pushes forward along e1
-    assert res.r[-1, 2] < 3.0  # sinks: 4760 rpm is below hover speed
+    assert res.r[-1, 2] < 3.0  # falls because the thrust tilts, not for lack of thrust:
+    p = quadlib.PAPER_PARAMS
+    assert np.dot(p.kF, U_PAPER) > p.m * p.g  # the printed speeds give slightly more than the weight
 
 
 def test_early_motion_matches_the_linearised_model():
@@ -97,18 +99,19 @@ def test_batch_rk4_agrees_with_solve_ivp(rng):
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        (dict(x0=np.full(12, np.nan)), "x0"),
-        (dict(x0=np.zeros(11)), "x0"),
-        (dict(u=[1.0, 2.0, np.inf, 1.0]), "u"),
-        (dict(u=[1.0, -2.0, 1.0, 1.0]), "non-negative"),
-        (dict(u=np.ones(3)), "u"),
-        (dict(t_span=(3.0, 0.0)), "t_span"),
-        (dict(t_span=(1.0, 1.0)), "t_span"),
-        (dict(t_span=(0.0, np.inf)), "t_span"),
-        (dict(t_span=3.0), "t_span"),
-        (dict(t_eval=[0.0, 5.0]), "t_eval"),
-        (dict(t_eval=[0.2, 0.1]), "t_eval"),
-        (dict(rtol=-1.0), "rtol"),
+        (dict(x0=np.full(12, np.nan)), "^x0 must be finite"),
+        (dict(x0=np.zeros(11)), "^x0 must have shape"),
+        (dict(u=[1.0, 2.0, np.inf, 1.0]), "^u must be finite"),
+        (dict(u=[1.0, -2.0, 1.0, 1.0]), "^u holds squared motor speeds"),
+        (dict(u=np.ones(3)), "^u must have shape"),
+        (dict(t_span=(3.0, 0.0)), "^t_span must satisfy"),
+        (dict(t_span=(1.0, 1.0)), "^t_span must satisfy"),
+        (dict(t_span=(0.0, np.inf)), "^t_span must be finite"),
+        (dict(t_span=3.0), "^t_span must be a pair"),
+        (dict(t_eval=[0.0, 5.0]), "^t_eval must"),
+        (dict(t_eval=[0.2, 0.1]), "^t_eval must"),
+        (dict(rtol=-1.0), "^rtol"),
+        (dict(params={"mass": 1.0}), "unknown fields"),
         (dict(u=lambda t, x: np.array([1.0, 1.0, np.nan, 1.0])), r"u\(t, x\) at t = 0 s"),
         (dict(u=lambda t, x: -np.ones(4)), "non-negative"),
         (dict(u=lambda t, x: np.ones(5)), r"u\(t, x\)"),
@@ -137,10 +140,43 @@ def test_paper_constants_are_read_only():
     assert PAPER_X0[8] == 3.0 and PAPER_MOTOR_RPM == (4760.0, 4770.0, 4760.0, 4760.0)
 
 
-def test_euler_angles_inverts_rotation_matrix(rng):
-    a = rng.uniform([-np.pi, -1.5, -np.pi], [np.pi, 1.5, np.pi], size=(200, 3))
-    B = quadlib.rotation_matrix(a[:, 0], a[:, 1], a[:, 2])
-    np.testing.assert_allclose(quadlib.euler_angles(B), a, atol=1e-12)
+def test_open_loop_paper_run_reaches_the_ground_at_3_03_s():
+    res = simulate(PAPER_X0, U_PAPER, (0.0, 5.0), stop_at_ground=True)
+    assert res.crash_time == pytest.approx(3.0255, abs=5e-4)
+
+
+def test_rotation_matrix_integrator_ground_contact_and_params(rng):
+    so3 = simulate_rotation_matrix(PAPER_X0, np.zeros(4), (0.0, 5.0), t_eval=[0.5, 2.0], stop_at_ground=True)
+    np.testing.assert_allclose(so3.t, [0.5, np.sqrt(6.0 / quadlib.PAPER_PARAMS.g)], rtol=1e-9)
+    heavy = simulate_rotation_matrix(PAPER_X0, quadlib.hover_input(), (0.0, 1.0), {"m": 2.0})
+    assert heavy.r[-1, 2] < 3.0
+    with pytest.raises(ValueError, match="unknown fields"):
+        simulate_rotation_matrix(PAPER_X0, quadlib.hover_input(), (0.0, 1.0), {"mass": 2.0})
+    with pytest.raises(ValueError, match="controller with states"):
+        simulate_rotation_matrix(PAPER_X0, quadlib.lqr_hover(integral=True), (0.0, 1.0))
+    with pytest.raises(ValueError, match="^x0"):
+        simulate_rotation_matrix(np.zeros(3), quadlib.hover_input(), (0.0, 1.0))
+
+
+def test_batch_handles_tiny_spans_and_controllers(rng):
+    x0 = np.tile(PAPER_X0, (3, 1))
+    res = simulate_batch(x0, quadlib.hover_input(), (0.0, 1e-16))
+    np.testing.assert_allclose(res.x[-1], x0)
+    ctrl = quadlib.lqr_hover()
+    x0[:, 4] = rng.uniform(-0.3, 0.3, 3)
+    fb = simulate_batch(x0, ctrl, (0.0, 8.0), dt=5e-3)
+    np.testing.assert_allclose(fb.x[-1], np.broadcast_to(ctrl.x_ref, (3, 12)), atol=1e-3)
+    with pytest.raises(ValueError, match="^dt"):
+        simulate_batch(x0, quadlib.hover_input(), (0.0, 1.0), dt="0.1")
+    with pytest.raises(ValueError, match="non-negative"):
+        simulate_batch(x0, -quadlib.hover_input(), (0.0, 1.0))
+
+
+def test_per_state_absolute_tolerance_is_accepted():
+    res = simulate(PAPER_X0, quadlib.hover_input(), (0.0, 1.0), atol=np.full(12, 1e-9))
+    assert res.status == 0
+    with pytest.raises(ValueError, match="^rtol"):
+        simulate(PAPER_X0, quadlib.hover_input(), (0.0, 1.0), rtol=np.full(12, 1e-9))
 
 
 def test_two_stage_method_reproduces_the_coupled_integration():
