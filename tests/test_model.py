@@ -53,7 +53,7 @@ def test_other_generated_functions_equal_lambdify(rng, name):
         groups = {"x": rng.normal(size=6), "w": rng.normal(size=3), "u": random_inputs(rng, 1)[0], "p": p._args}
         args = [groups[a[0]] for a in spec.args]
         expected = np.array(f(*np.concatenate([np.ravel(a) for a in args])), dtype=float).reshape(spec.expr.shape)
-        for flavour in ("scalar", "batch"):
+        for flavour in spec.flavours:
             got = getattr(gen, f"{name}_{flavour}")(*[list(a) for a in args])
             np.testing.assert_allclose(np.reshape(got, expected.shape), expected, rtol=1e-12, atol=1e-12)
 
