@@ -66,7 +66,6 @@ __all__ = [
     "lqr_ex1_input_weight",
     "lqr_ex2_steady_offset",
     "lqr_ex3_height_channel",
-    "settling_time",
 ]
 
 P = quadlib.PAPER_PARAMS
@@ -559,13 +558,6 @@ def sim_ex3_energy_balance(params=P):
 # --- LQR hover control --------------------------------------------------------------------
 
 
-def settling_time(t_, err, band=0.02):
-    """First time [s] after which |err| stays within ``band`` times |err[0]| (the LQR chapter's rule)."""
-    err = np.abs(err)
-    outside = np.nonzero(err > band * err[0])[0]
-    return t_[outside[-1] + 1] if outside.size else t_[0]
-
-
 def lqr_ex1_input_weight(scales=(0.1, 1.0, 10.0), step=1.0, params=P):
     """A step of ``step`` [m] in r_1 with the input weight R scaled; Bryson's Q throughout.
 
@@ -585,7 +577,7 @@ def lqr_ex1_input_weight(scales=(0.1, 1.0, 10.0), step=1.0, params=P):
         ctrl = quadlib.lqr_hover(params, Q, s * R)
         run = quadlib.simulate(x0, ctrl, (0.0, 10.0), params, t_eval=times)
         rpm = np.sqrt(ctrl(0.0, run.x))
-        out[s] = {"settling": float(settling_time(run.t, run.x[:, 6] - x_ref[6])),
+        out[s] = {"settling": quadlib.settling_time(run.t, run.x[:, 6] - x_ref[6]),
                   "peak_rpm": float(np.abs(rpm - np.sqrt(ctrl.u0)).max()),
                   "poles": ctrl.poles}
     return out

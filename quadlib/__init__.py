@@ -1,7 +1,7 @@
 # quadlib: the numeric quadcopter model of the book, generated from its sympy derivations.
 """Quadcopter dynamics and control from Isogai et al.'s Arnold-operator model."""
 
-from .control import HoverController, MotorOffset, bryson_weights, lqr_hover
+from .control import HoverController, MotorOffset, bryson_weights, lqr_hover, settling_time
 from .kinematics import body_rates, euler_angles, rate_matrix, rotation_matrix
 from .model import (
     COS_THETA_MIN,
@@ -65,6 +65,7 @@ __all__ = [
     "HoverController",
     "MotorOffset",
     "bryson_weights",
+    "settling_time",
 ]
 
 __version__ = "0.1.0"

@@ -18,6 +18,7 @@ __all__ = [
     "lqr_hover",
     "bryson_weights",
     "check_weights",
+    "settling_time",
 ]
 
 #: Largest acceptable deviation of each state from hover for Bryson's rule, Q_ii = 1/max_i^2:
@@ -276,3 +277,48 @@ def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False
         K=K, Q=Q, R=R, A=A, B=B, P=np.asarray(P), x_ref=x_ref, u0=u0, poles=poles,
         u_min=u_min, u_max=u_max, integral=integral, params=params,
     )
+
+
+def settling_time(t, error, band=0.02):
+    """The time after which ``|error|`` stays within ``band`` times its initial size.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Increasing times [s].
+    error : array_like, shape (N,)
+        Deviation of one quantity from its reference, in any unit; ``error[0]`` must be non-zero.
+    band : float, optional
+        Relative band; 0.02 gives the usual 2 % settling time.
+
+    Returns
+    -------
+    float
+        Settling time [s], the first sample after the last one outside the band; ``inf`` if
+        the error is still outside the band at ``t[-1]``.
+
+    Raises
+    ------
+    ValueError
+        For mismatched or non-finite arrays, a zero initial error or a band outside (0, 1).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from quadlib import settling_time
+    >>> t = np.linspace(0.0, 10.0, 10001)
+    >>> round(settling_time(t, np.exp(-t)), 2)  # exp(-t) = 0.02 at t = ln 50
+    3.91
+    """
+    t = finite_array("t", t)
+    e = np.abs(finite_array("error", error))
+    if t.ndim != 1 or e.shape != t.shape or t.size < 2:
+        raise ValueError(f"t and error must be 1-D arrays of the same length >= 2, got {t.shape} and {e.shape}")
+    if not 0 < band < 1:
+        raise ValueError(f"band must lie in (0, 1), got {band!r}")
+    if e[0] == 0:
+        raise ValueError("error[0] must be non-zero: the band is relative to the initial error")
+    outside = np.nonzero(e > band * e[0])[0]  # never empty: e[0] itself is outside
+    if outside[-1] == t.size - 1:
+        return float("inf")
+    return float(t[outside[-1] + 1])

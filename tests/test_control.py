@@ -145,3 +145,18 @@ def test_motor_offset_with_a_plain_function_and_clipping():
         MotorOffset(lambda t, x: u0, (0.0, 10.0))
     with pytest.raises(ValueError, match="controller must be"):
         MotorOffset(3.0)
+
+
+def test_settling_time_of_an_exponential_and_bad_input():
+    t = np.linspace(0.0, 10.0, 100001)
+    assert quadlib.settling_time(t, 3.0 * np.exp(-2.0 * t)) == pytest.approx(np.log(50.0) / 2.0, abs=2e-4)
+    step_down = np.where(t < 1.0, 1.0, 0.0)
+    assert quadlib.settling_time(t, step_down) == pytest.approx(1.0, abs=1e-4)
+    assert quadlib.settling_time(t, np.ones_like(t)) == np.inf  # never decays
+    assert quadlib.settling_time(t, 1.0 + t) == np.inf
+    with pytest.raises(ValueError, match="error\\[0\\]"):
+        quadlib.settling_time(t, t)
+    with pytest.raises(ValueError, match="^band"):
+        quadlib.settling_time(t, np.exp(-t), band=2.0)
+    with pytest.raises(ValueError, match="same length"):
+        quadlib.settling_time(t, np.exp(-t[:10]))
