@@ -21,11 +21,13 @@ $(STAMP): requirements.lock pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet -r requirements.lock
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
-	# JupyterLab: open the MyST chapters as notebooks (jupytext) by default
-	mkdir -p $(VENV)/share/jupyter/lab/settings
-	echo '{"@jupyterlab/docmanager-extension:plugin": {"defaultViewers": {"markdown": "Jupytext Notebook", "myst": "Jupytext Notebook"}}}' \
-	  > $(VENV)/share/jupyter/lab/settings/overrides.json
 	touch $(STAMP)
+
+# JupyterLab opens the MyST chapters as notebooks (jupytext) by default.
+LAB_SETTINGS := $(VENV)/share/jupyter/lab/settings/overrides.json
+$(LAB_SETTINGS): $(STAMP)
+	mkdir -p $(dir $@)
+	echo '{"@jupyterlab/docmanager-extension:plugin": {"defaultViewers": {"markdown": "Jupytext Notebook", "myst": "Jupytext Notebook"}}}' > $@
 
 test: $(STAMP) browser
 	$(BIN)/python -m pytest -n 2 --dist loadgroup
@@ -33,8 +35,8 @@ test: $(STAMP) browser
 book: $(STAMP)
 	$(BIN)/jupyter-book build . -W -n --keep-going
 
-lab: $(STAMP)
-	$(BIN)/jupyter lab book/
+lab: $(LAB_SETTINGS)
+	$(BIN)/jupyter lab $(if $(filter 0,$(shell id -u)),--allow-root) book/
 
 codegen: $(STAMP)
 	$(BIN)/python -m derivations.codegen
