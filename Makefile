@@ -46,7 +46,7 @@ check-codegen: $(STAMP)
 
 notebooks: book
 	mkdir -p _build/notebooks
-	cp _build/jupyter_execute/book/*.ipynb _build/notebooks/
+	cp _build/html/_sources/book/*.ipynb _build/notebooks/
 	@echo "executed notebooks in _build/notebooks/ (also linked from each page's download menu)"
 
 browser:

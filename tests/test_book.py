@@ -67,11 +67,24 @@ def test_mathjax_is_served_from_the_build(built_book):
 
 
 def test_executed_notebooks_are_offered_for_download(built_book):
+    """Every chapter's download is a notebook with outputs, also after a rebuild from the cache."""
+    import json
+
     proc, html = built_book
     assert proc.returncode == 0
-    nb = html / "_sources" / "book" / "lqr.ipynb"
-    assert nb.exists() and '"outputs": [' in nb.read_text() and '"output_type"' in nb.read_text()
-    assert "_sources/book/lqr.ipynb" in (html / "book" / "lqr.html").read_text()
+    src = html.parent.parent
+    jb = Path(sys.executable).with_name("jupyter-book")
+    (src / "book" / "frames.md").write_text((src / "book" / "frames.md").read_text() + "\n")
+    rebuilt = subprocess.run([str(jb), "build", str(src)], capture_output=True, text=True,
+                             env={**os.environ, "PYTHONPATH": str(src)})
+    assert rebuilt.returncode == 0, rebuilt.stdout[-2000:]
+    chapters = [p.stem for p in (src / "book").glob("*.md") if p.read_text().startswith("---\njupytext:")]
+    assert chapters
+    for name in chapters:
+        nb = json.loads((html / "_sources" / "book" / f"{name}.ipynb").read_text())
+        outputs = [o for c in nb["cells"] if c["cell_type"] == "code" for o in c.get("outputs", [])]
+        assert outputs, f"{name}.ipynb has no outputs"
+        assert f"_sources/book/{name}.ipynb" in (html / "book" / f"{name}.html").read_text()
 
 
 def test_every_page_renders_offline_in_chromium(built_book):

@@ -1,38 +1,53 @@
 # Sphinx extension: offer each chapter as an executed .ipynb in the page header's download menu.
-"""Serve the notebooks that myst-nb executed during the build, with their outputs.
+"""Serve every chapter as a notebook with its outputs, for readers on plain Jupyter or Colab.
 
-myst-nb writes every executed chapter to ``_build/jupyter_execute/<docname>.ipynb``. This
-extension copies them to ``_sources/<docname>.ipynb`` of the HTML output and tells
-sphinx-book-theme (through ``ipynb_source``) to list them in the download menu, for readers on
-plain Jupyter or Colab.
+The outputs come from the execution cache (``_build/.jupyter_cache``) that ``execute_notebooks:
+cache`` maintains. (The copies myst-nb writes to ``_build/jupyter_execute`` lack outputs when a
+chapter was served from the cache, so they are not used.) Each notebook goes to
+``_sources/<docname>.ipynb`` of the HTML output, and sphinx-book-theme is told through
+``ipynb_source`` to list it in the download menu.
 """
 
-import shutil
 from pathlib import Path
 
+import nbformat
+from jupyter_cache import get_cache
+from myst_nb.core.read import read_myst_markdown_notebook
+from sphinx.util import logging
 
-def _executed(app, docname):
-    path = Path(app.outdir).parent / "jupyter_execute" / f"{docname}.ipynb"
-    return path if path.exists() else None
+logger = logging.getLogger(__name__)
+
+
+def _is_notebook(app, docname):
+    path = Path(app.env.doc2path(docname))
+    return path.suffix == ".md" and path.read_text(encoding="utf8").startswith("---\njupytext:")
 
 
 def _page_context(app, pagename, templatename, context, doctree):
-    if app.builder.format == "html" and _executed(app, pagename) is not None:
+    if app.builder.format == "html" and pagename in app.env.found_docs and _is_notebook(app, pagename):
         context["ipynb_source"] = f"{pagename}.ipynb"
 
 
 def _copy(app, exception):
     if exception is not None or app.builder.format != "html":
         return
-    for docname in app.env.found_docs:
-        src = _executed(app, docname)
-        if src is not None:
-            dest = Path(app.outdir) / "_sources" / f"{docname}.ipynb"
-            dest.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, dest)
+    cache_path = app.config.nb_execution_cache_path or Path(app.outdir).parent / ".jupyter_cache"
+    cache = get_cache(str(cache_path))
+    for docname in sorted(app.env.found_docs):
+        if not _is_notebook(app, docname):
+            continue
+        source = Path(app.env.doc2path(docname)).read_text(encoding="utf8")
+        try:
+            _, notebook = cache.merge_match_into_notebook(read_myst_markdown_notebook(source))
+        except KeyError:
+            logger.warning(f"no executed notebook in the cache for {docname}; download not written")
+            continue
+        dest = Path(app.outdir) / "_sources" / f"{docname}.ipynb"
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        dest.write_text(nbformat.writes(notebook), encoding="utf8")
 
 
 def setup(app):
     app.connect("html-page-context", _page_context, priority=400)  # before sphinx-book-theme's 501
     app.connect("build-finished", _copy)
-    return {"version": "1.0", "parallel_read_safe": True, "parallel_write_safe": True}
+    return {"version": "1.1", "parallel_read_safe": True, "parallel_write_safe": True}
