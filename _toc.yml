@@ -18,9 +18,12 @@ parts:
     chapters:
       - file: book/simulation
       - file: book/lqr
-  - caption: Back matter
+  - caption: Appendix
+    numbered: true
     chapters:
       - file: book/mechanics_check
+  - caption: Back matter
+    chapters:
       - file: book/conventions
       - file: book/api
       - file: book/references

@@ -6,9 +6,10 @@ import numpy as np
 from .kinematics import rotation_matrix
 from .params import PAPER_PARAMS, rotor_layout
 
-__all__ = ["draw_vehicle", "animate_flight", "animation_html"]
+__all__ = ["draw_vehicle", "animate_flight", "animation_html", "SPIN_COLOURS"]
 
-_SPIN_COLOUR = {1.0: "tab:orange", -1.0: "tab:purple"}
+#: Colours of the rotors by spin sign: clockwise seen from above (+1) and anticlockwise (-1).
+SPIN_COLOURS = {1.0: "tab:orange", -1.0: "tab:purple"}
 
 
 def _rotor_circle(centre, B, radius, n=24):
@@ -44,7 +45,7 @@ def draw_vehicle(ax, x, params=PAPER_PARAMS, scale=1.0):
         tip = r + scale * B @ p_i
         artists += ax.plot(*np.stack([r, tip]).T, color="0.25", lw=2)
         ring = _rotor_circle(tip, B, 0.35 * scale * params.L)
-        artists += ax.plot(*ring, color=_SPIN_COLOUR[float(s_i)], lw=1.5)
+        artists += ax.plot(*ring, color=SPIN_COLOURS[float(s_i)], lw=1.5)
         artists.append(ax.text(*(tip + 0.15 * scale * params.L * B[:, 2]), str(k + 1), fontsize=8))
     for k, colour in enumerate(["tab:red", "tab:green", "tab:blue"]):
         end = r + 1.6 * scale * params.L * B[:, k]
