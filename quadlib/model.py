@@ -154,6 +154,13 @@ def _state_derivative_batch(x, u, p):
     return gen.state_derivative_batch(np.moveaxis(x, -1, 0), np.moveaxis(u, -1, 0), p._args)
 
 
+def _attitude_args(x, params):
+    """Checked (x, params) for the attitude functions: a 6- or 12-state array away from gimbal lock."""
+    x = state_array("x", x)
+    _check_gimbal(x[..., 4])
+    return x, as_params(params)
+
+
 def _check_gimbal(theta):
     bad = np.abs(np.cos(theta)) < COS_THETA_MIN
     if np.any(bad):
@@ -191,9 +198,7 @@ def drift(x, params=PAPER_PARAMS):
     >>> drift([0.0, 0, 0, 0, 0, 0]).tolist()
     [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     """
-    p = as_params(params)
-    x = state_array("x", x)
-    _check_gimbal(x[..., 4])
+    x, p = _attitude_args(x, params)
     if x.ndim == 1:
         return gen.attitude_drift_scalar(x[:6].tolist(), p._args)
     return gen.attitude_drift_batch(np.moveaxis(x[..., :6], -1, 0), p._args)
@@ -232,9 +237,7 @@ def input_matrix(x, params=PAPER_PARAMS):
     >>> (input_matrix([0.0] * 6)[2] != 0).tolist()
     [True, False, False, True]
     """
-    p = as_params(params)
-    x = state_array("x", x)
-    _check_gimbal(x[..., 4])
+    x, p = _attitude_args(x, params)
     if x.ndim == 1:
         return gen.input_matrix_scalar(float(x[4]), float(x[5]), p._args)
     return gen.input_matrix_batch(x[..., 4], x[..., 5], p._args)
