@@ -25,6 +25,7 @@ $(STAMP): requirements.lock pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet -r requirements.lock
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	$(BIN)/python -c "import matplotlib.pyplot"  # Matplotlib's font cache: paid once here, not in a timed test
 	touch $(STAMP)
 
 # JupyterLab opens the MyST chapters as notebooks (jupytext) with MyST rendering (jupyterlab-myst);
@@ -34,7 +35,9 @@ LAB_FLAGS := --LabApp.app_settings_dir=$(CURDIR)/lab $(if $(filter 0,$(shell id 
 test: $(STAMP) browser latex
 	$(BIN)/python -m pytest -n 2 --dist loadgroup
 
+# The chapters missing from the execution cache run two at a time first; the build then reads them.
 book: $(STAMP)
+	$(BIN)/python tools/execute_chapters.py --jobs 2
 	$(BIN)/jupyter-book build . -W -n --keep-going
 
 lab: $(STAMP)
@@ -76,6 +79,7 @@ latex:
 # pages link the PDF from their download menu.
 pdf: $(STAMP) latex
 	@command -v xelatex >/dev/null 2>&1 || { echo "make pdf needs xelatex (see above)"; exit 1; }
+	$(BIN)/python tools/execute_chapters.py --jobs 2
 	$(BIN)/jupyter-book build . --builder pdflatex
 	@if [ -d _build/html ]; then $(BIN)/jupyter-book build . >/dev/null && echo "_build/html/book.pdf: linked from every page"; fi
 	@echo "the PDF edition: _build/latex/book.pdf"

@@ -1,5 +1,6 @@
 """Shared fixtures: a seeded random generator, the repository root and the built book."""
 
+import json
 import os
 import shutil
 import subprocess
@@ -18,22 +19,48 @@ def rng():
 
 
 @pytest.fixture(scope="session")
-def built_book(tmp_path_factory):
+def book_source(tmp_path_factory):
+    """A scratch copy of the repository (without _build, .venv, .git) that the book is built from."""
+    src = tmp_path_factory.mktemp("book") / "src"
+    ignore = shutil.ignore_patterns("_build", ".venv", ".git", ".pytest_cache", ".hypothesis", "__pycache__")
+    shutil.copytree(ROOT, src, ignore=ignore)
+    return src
+
+
+@pytest.fixture(scope="session")
+def executed_chapters(book_source):
+    """Every chapter executed once, two at a time, into the scratch copy's execution cache.
+
+    Returns {"book/<stem>": {"status", "seconds", "error"}}. The book, the PDF and the chapter
+    tests read these outputs (tools/execute_chapters.py), so no chapter runs twice in a session.
+    """
+    report = book_source / "_build" / "chapter-executions.json"
+    subprocess.run(
+        [sys.executable, str(book_source / "tools" / "execute_chapters.py"), str(book_source),
+         "--jobs", "2", "--report", str(report)],
+        capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(book_source)},
+    )
+    if not report.exists():
+        pytest.fail("tools/execute_chapters.py wrote no report")
+    records = json.loads(report.read_text())
+    return {Path(p).relative_to(book_source).with_suffix("").as_posix(): r for p, r in records.items()}
+
+
+@pytest.fixture(scope="session")
+def built_book(book_source, executed_chapters):
     """The HTML book built from a scratch copy of the repository (as ``make book``): (process, html dir).
 
-    Shared by the rendered-book and PDF tests (xdist group "book"), which reuse its execution cache.
+    Shared by the rendered-book and PDF tests (xdist group "book"); the chapters come from the
+    execution cache that ``executed_chapters`` filled.
     """
     jb = Path(sys.executable).with_name("jupyter-book")
     if not jb.exists():
         pytest.skip("jupyter-book is not installed in this environment")
-    src = tmp_path_factory.mktemp("book") / "src"
-    ignore = shutil.ignore_patterns("_build", ".venv", ".git", ".pytest_cache", ".hypothesis", "__pycache__")
-    shutil.copytree(ROOT, src, ignore=ignore)
     proc = subprocess.run(
-        [str(jb), "build", str(src), "-W", "-n", "--keep-going"],
-        capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(src)},
+        [str(jb), "build", str(book_source), "-W", "-n", "--keep-going"],
+        capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(book_source)},
     )
-    return proc, src / "_build" / "html"
+    return proc, book_source / "_build" / "html"
 
 
 #: Debian's Chromium (no browser download); the rendered-book and JupyterLab tests drive it.

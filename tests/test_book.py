@@ -272,3 +272,13 @@ def test_figure_and_exercise_links_show_the_numbers_the_book_shows(built_book):
     wrong = [f"{stem}: [{text}](numref:{label}) but the book shows {sorted(shown.get(label.lower(), ['nothing']))}"
              for stem, text, label in links if text not in shown.get(label.lower(), set())]
     assert not wrong, "\n".join(wrong)
+
+
+def test_book_build_executes_no_chapter(built_book):
+    """The build reads every chapter from the session's one execution (tools/execute_chapters.py):
+    a chapter executed again here would double the suite's most expensive step."""
+    proc, _ = built_book
+    assert proc.returncode == 0
+    log = proc.stdout + proc.stderr
+    assert "Using cached notebook" in log
+    assert "Executing notebook" not in log, [ln for ln in log.splitlines() if "Executing notebook" in ln][:5]
