@@ -5,7 +5,8 @@ from . import plotting
 from ._warnings import UnitWarning
 from .allocation import allocation_matrix, thrust_torque_matrix
 from .control import HoverController, MotorOffset, bryson_weights, linearize_scaled, lqr_hover, settling_time
-from .flatness import FlatSample, flat_attitude, flat_state
+from .flatness import FlatSample, InfeasibleInputWarning, flat_attitude, flat_state
+from .feasibility import FeasibilityReport, feasibility
 from .minimum_snap import MinimumSnapTrajectory, minimum_snap
 from .flip import FlipTrajectory, flip_trajectory
 from .geometric import GeometricController, GeometricGains, geometric_tracking
@@ -111,6 +112,9 @@ __all__ = [
     "FlatSample",
     "flat_state",
     "flat_attitude",
+    "InfeasibleInputWarning",
+    "feasibility",
+    "FeasibilityReport",
     "minimum_snap",
     "MinimumSnapTrajectory",
     "flip_trajectory",

@@ -5,6 +5,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from math import cos, isfinite, sin, sqrt
+import warnings
 
 import numpy as np
 
@@ -13,8 +14,8 @@ from ._validate import finite_array
 from .model import COS_THETA_MIN, _vector
 from .params import PAPER_PARAMS, as_multirotor
 
-__all__ = ["FlatSample", "flat_state", "flat_accelerations", "flat_attitude", "FREE_FALL_TOLERANCE",
-           "HEADING_TOLERANCE"]
+__all__ = ["FlatSample", "flat_state", "flat_accelerations", "flat_attitude", "InfeasibleInputWarning",
+           "FREE_FALL_TOLERANCE", "HEADING_TOLERANCE"]
 
 #: norm(a + g e_3) below this times g is treated as free fall: the thrust direction is undefined there.
 FREE_FALL_TOLERANCE = 1e-9
@@ -23,6 +24,28 @@ FREE_FALL_TOLERANCE = 1e-9
 HEADING_TOLERANCE = 1e-9
 
 _VECTORS = ("r", "v", "a", "j", "s")
+
+
+class InfeasibleInputWarning(UserWarning):
+    """A flat sample needs a negative squared rotor speed: no rotor speeds make its thrust and torque.
+
+    ``flat_state`` and ``flat_attitude`` still return the inputs (with the negative entries). The
+    message is the same for every sample, so Python's default warning filter shows it once per
+    line that calls them, not once per sample; ``quadlib.feasibility`` reports where along a
+    trajectory it happens and by how much.
+    """
+
+
+_NEGATIVE_INPUT = ("the flat sample needs a negative squared rotor speed (u.min() < 0): no rotor speeds make its "
+                   "thrust and torque, so the vehicle cannot fly this path. quadlib.feasibility(traj, params) "
+                   "reports where along a trajectory, and by how much (shown once per calling line)")
+
+
+def _warn_negative(u, name):
+    """Issue ``InfeasibleInputWarning`` from the caller of ``name`` if some squared speed is negative."""
+    if u.min() < 0.0:
+        # stacklevel 3: _warn_negative <- flat_state / flat_attitude <- the caller
+        warnings.warn(f"{name}: {_NEGATIVE_INPUT}", InfeasibleInputWarning, stacklevel=3)
 _YAW = ("psi", "dpsi", "ddpsi")
 
 
@@ -150,6 +173,11 @@ def flat_state(flat, params=PAPER_PARAMS):
         parameters may switch on (motor lag, rotor inertia, drag) are not in it, and the state it
         returns has 12 entries.
 
+    Warns
+    -----
+    InfeasibleInputWarning
+        Where some squared speed is negative (once per calling line under Python's default filter).
+
     Returns
     -------
     x : ndarray, shape (12,)
@@ -158,7 +186,7 @@ def flat_state(flat, params=PAPER_PARAMS):
     u : ndarray, shape (n,)
         Squared rotor speeds [unit^2] that make the thrust m norm(a + g e_3) along E_3 and the torque of
         Euler's equation (29); the least-norm solution for n > 4. Entries may be negative where the
-        trajectory asks for more than the rotors can do: check ``u.min() >= 0``.
+        trajectory asks for more than the rotors can do; then it warns (below).
 
     Raises
     ------
@@ -189,6 +217,7 @@ def flat_state(flat, params=PAPER_PARAMS):
     out = gen.flat_state_scalar(a, j, s, yaw, p._rigid)
     x = np.array(out[:6].tolist() + r + v)
     u = _solver(p) @ out[9:]
+    _warn_negative(u, "flat_state")
     return x, u
 
 
@@ -233,6 +262,11 @@ def flat_attitude(flat, params=PAPER_PARAMS):
         Naming the argument: a sample that is not finite or has wrong shapes; free fall; a thrust
         direction parallel to R_psi e_2.
 
+    Warns
+    -----
+    InfeasibleInputWarning
+        As for ``flat_state``.
+
     Examples
     --------
     Where both are defined, it agrees with ``flat_state``:
@@ -249,4 +283,6 @@ def flat_attitude(flat, params=PAPER_PARAMS):
     p = as_multirotor(params)
     _check_thrust(a, yaw[0], p.g)
     out = gen.flat_attitude_scalar(a, j, s, yaw, p._rigid)
-    return out[:9].reshape(3, 3), out[9:12], out[12:15], _solver(p) @ out[15:]
+    u = _solver(p) @ out[15:]
+    _warn_negative(u, "flat_attitude")
+    return out[:9].reshape(3, 3), out[9:12], out[12:15], u
