@@ -132,7 +132,8 @@ def _span(traj, t_span):
 
 
 def _vehicle(traj, params):
-    """The vehicle: ``params``, or the trajectory's ``.params``; both given must agree (and a flip's g)."""
+    """The vehicle, as given and converted: ``params``, or the trajectory's ``.params``; both given must
+    agree (and a flip's g)."""
     own = getattr(traj, "params", None)
     if params is None and own is None:
         raise ValueError("params: give the vehicle (a MultirotorParams, QuadParams or mapping); "
@@ -145,7 +146,7 @@ def _vehicle(traj, params):
     if isinstance(g, (int, float)) and abs(g - p.g) > 1e-12 * p.g:
         raise ValueError(f"params: g = {p.g!r} m/s^2 differs from the trajectory's g = {g!r} m/s^2 "
                          "(it was built for another vehicle)")
-    return p
+    return (params if params is not None else own), p
 
 
 def _samples(traj, ts):
@@ -161,9 +162,12 @@ def _samples(traj, ts):
     return ((a, j, s, yaw) for (r, v, a, j, s), yaw in (_fields(traj(tk)) for tk in ts.tolist()))
 
 
-def _limits(p):
-    """The vehicle's (omega_min, omega_max) [speed_unit] or None, read so that vehicles without the field work."""
+def _limits(given, p):
+    """The vehicle's (omega_min, omega_max) [speed_unit] or None, read so that vehicles without the field work
+    (from the converted vehicle, or the one given if the conversion does not carry it)."""
     limits = getattr(p, "speed_limits", None)
+    if limits is None:
+        limits = getattr(given, "speed_limits", None)
     if limits is None:
         return None
     lo, hi = (float(v) for v in limits)
@@ -235,9 +239,9 @@ def feasibility(traj, params=None, *, samples=1001, t_span=None):
         raise ValueError(f"traj must be callable, traj(t) -> flat sample, got {type(traj).__name__}")
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
         raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
-    p = _vehicle(traj, params)
+    given, p = _vehicle(traj, params)
     t0, t1 = _span(traj, t_span)
-    limits = _limits(p)
+    limits = _limits(given, p)
     ts = np.linspace(t0, t1, int(samples))
     S = _solver(p)
     force = p._allocation[:3]  # body force per squared speed [N / unit^2]
