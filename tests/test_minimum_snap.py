@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from numpy.polynomial import Polynomial
+from scipy.linalg import null_space
 from scipy.optimize import minimize
 
 import quadlib
@@ -145,3 +146,181 @@ def test_refuses_bad_input():
         minimum_snap(W, [0, 1, 2], yaw=[0, 1])
     with pytest.raises(ValueError, match="t must be finite"):
         minimum_snap(W, [0, 1, 2])(np.nan)
+
+
+# ---- fixed velocities and closed paths ---------------------------------------------------------------
+
+
+def local_pieces(traj, axis):
+    """Each segment as a Polynomial in its local time t - t_i (unscaled), from the stored coefficients."""
+    T = np.diff(traj.times)
+    return [Polynomial(c * Ti ** -np.arange(8.0)) for c, Ti in zip(traj.coefficients[:, :, axis], T)]
+
+
+def independent_solution(W, t, V, closed):
+    """The same quadratic programme written afresh: monomials in each segment's local time, the cost
+    as the exact integral of the squared snap (Polynomial products), the constraints from
+    Polynomial.deriv, and the KKT system solved by least squares. Returns the coefficients per axis
+    (segments, 8) and, for the optimality check, the cost matrix and the constraints."""
+    T = np.diff(t)
+    S = len(T)
+    basis = [Polynomial(np.eye(8)[i]) for i in range(8)]
+
+    def row(seg, k, tau):
+        r = np.zeros(8 * S)
+        r[8 * seg:8 * seg + 8] = [b.deriv(k)(tau) for b in basis]
+        return r
+
+    Q = np.zeros((8 * S, 8 * S))
+    for seg, Ti in enumerate(T):
+        for i in range(8):
+            for j in range(8):
+                Q[8 * seg + i, 8 * seg + j] = (basis[i].deriv(4) * basis[j].deriv(4)).integ()(Ti)
+    out = []
+    for axis in range(3):
+        A, b = [], []
+        for seg, Ti in enumerate(T):
+            A += [row(seg, 0, 0.0), row(seg, 0, Ti)]
+            b += [W[seg, axis], W[seg + 1, axis]]
+        knots = [(i, i + 1) for i in range(S - 1)] + ([(S - 1, 0)] if closed else [])
+        for left, right in knots:
+            for k in range(1, 5):
+                A.append(row(left, k, T[left]) - row(right, k, 0.0))
+                b.append(0.0)
+            if np.isfinite(V[right, axis]):
+                A.append(row(right, 1, 0.0))
+                b.append(V[right, axis])
+        if not closed:
+            for seg, tau, w in ((0, 0.0, 0), (S - 1, T[-1], S)):
+                if np.isfinite(V[w, axis]):
+                    A.append(row(seg, 1, tau))
+                    b.append(V[w, axis])
+                for k in (2, 3):
+                    A.append(row(seg, k, tau))
+                    b.append(0.0)
+        A, b = np.array(A), np.array(b)
+        m = len(b)
+        K = np.block([[2 * Q, A.T], [A, np.zeros((m, m))]])
+        sol = np.linalg.lstsq(K, np.concatenate([np.zeros(8 * S), b]), rcond=None)[0]
+        out.append((sol[:8 * S].reshape(S, 8), Q, A, b))
+    return out
+
+
+@pytest.fixture
+def cruise():
+    """Six waypoints with velocities fixed at the first, the third and the last (one component free)."""
+    rng = np.random.default_rng(3)
+    W = rng.normal(size=(6, 3)) + [0, 0, 3]
+    t = np.array([0.0, 0.8, 1.5, 2.7, 3.2, 4.4])
+    V = np.full((6, 3), np.nan)
+    V[0] = [1.0, 0.5, 0.0]
+    V[2] = [-0.7, np.nan, 0.3]
+    V[5] = [0.0, 1.2, -0.4]
+    return W, t, V, minimum_snap(W, t, velocities=V)
+
+
+def test_fixed_velocities_hold_and_the_rest_is_smooth(cruise):
+    W, t, V, traj = cruise
+    np.testing.assert_allclose(traj(t).r, W, atol=1e-12)
+    v = traj(t).v
+    fixed = np.isfinite(V)
+    np.testing.assert_allclose(v[fixed], V[fixed], atol=1e-10)
+    for k in (2, 3):  # steady flight at the ends: acceleration and jerk zero
+        np.testing.assert_allclose(traj.derivative(t[[0, -1]], k)[:, :3], 0, atol=1e-9)
+    for axis in range(3):
+        polys = segment_polynomials(traj, axis)
+        for i in range(len(polys) - 1):
+            for k in range(5):
+                left, right = polys[i].deriv(k)(t[i + 1]), polys[i + 1].deriv(k)(t[i + 1])
+                assert abs(left - right) < 1e-7 * max(1.0, abs(left)), (axis, i, k)
+
+
+def test_fixed_velocities_optimum_against_an_independent_kkt_solve(cruise):
+    W, t, V, traj = cruise
+    rng = np.random.default_rng(0)
+    for axis, (coef, Q, A, b) in enumerate(independent_solution(W, t, V, closed=False)):
+        ours = np.concatenate([p.coef for p in local_pieces(traj, axis)])
+        np.testing.assert_allclose(A @ ours, b, atol=1e-9)
+        np.testing.assert_allclose(ours, coef.ravel(), rtol=1e-7, atol=1e-7 * np.abs(coef).max())
+        # no feasible direction lowers the cost: the gradient is orthogonal to the constraints' null space
+        N = null_space(A)
+        cost = ours @ Q @ ours
+        assert np.abs(N.T @ (2 * Q @ ours)).max() < 1e-8 * max(cost, 1.0)
+        for _ in range(5):
+            d = N @ rng.normal(size=N.shape[1])
+            d *= 1e-3 * np.linalg.norm(ours) / np.linalg.norm(d)
+            assert (ours + d) @ Q @ (ours + d) >= cost * (1 - 1e-12)
+
+
+def test_zero_end_velocities_are_the_rest_to_rest_default(case):
+    W, t, traj = case
+    V = np.full((len(t), 3), np.nan)
+    V[[0, -1]] = 0.0
+    again = minimum_snap(W, t, yaw=traj.yaw, velocities=V)
+    np.testing.assert_allclose(again.coefficients, traj.coefficients, rtol=1e-9, atol=1e-9)
+
+
+@pytest.fixture
+def loop():
+    rng = np.random.default_rng(8)
+    W = rng.normal(size=(6, 3)) + [0, 0, 3]
+    W[-1] = W[0]
+    t = np.cumsum(rng.uniform(0.6, 1.5, size=6))
+    return W, t, minimum_snap(W, t, yaw=np.linspace(0, 2 * np.pi, 6), closed=True)
+
+
+def test_closed_path_is_smooth_at_every_knot_including_the_wrap(loop):
+    """Derivatives 1-4 are constrained continuous at every knot (the wrap too); 5 and 6 follow from
+    optimality; the seventh jumps. Yaw from 0 to a whole turn: its derivatives are periodic too."""
+    W, t, traj = loop
+    P = t[-1] - t[0]
+    for axis in range(4):
+        polys = segment_polynomials(traj, axis)
+        knots = [(polys[i], polys[i + 1], t[i + 1], t[i + 1]) for i in range(len(polys) - 1)]
+        knots.append((polys[-1], polys[0], t[-1], t[0]))  # the end joins the start
+        for left_p, right_p, tl, tr in knots:
+            for k in range(7):
+                left, right = left_p.deriv(k)(tl), right_p.deriv(k)(tr)
+                if axis == 3 and k == 0 and tl != tr:
+                    left -= 2 * np.pi  # the yaw returns a whole turn further on
+                assert abs(left - right) < 1e-7 * max(1.0, abs(left)), (axis, tl, k, left, right)
+            assert abs(left_p.deriv(7)(tl) - right_p.deriv(7)(tr)) > 1e-6
+    # called beyond its last time, it repeats
+    s = np.linspace(t[0], t[-1], 17)
+    for name in ("r", "v", "a", "j", "s"):
+        np.testing.assert_allclose(getattr(traj(s + P), name), getattr(traj(s), name), atol=1e-9)
+        np.testing.assert_allclose(getattr(traj(s - 2 * P), name), getattr(traj(s), name), atol=1e-9)
+
+
+def test_closed_optimum_against_an_independent_kkt_solve(loop):
+    W, t, traj = loop
+    V = np.full((len(t), 3), np.nan)
+    V[3] = [0.4, -0.2, 0.0]
+    traj = minimum_snap(W, t, velocities=V, closed=True)
+    np.testing.assert_allclose(traj(t[3]).v, V[3], atol=1e-10)
+    for axis, (coef, Q, A, b) in enumerate(independent_solution(W, t, V, closed=True)):
+        ours = np.concatenate([p.coef for p in local_pieces(traj, axis)])
+        np.testing.assert_allclose(ours, coef.ravel(), rtol=1e-7, atol=1e-7 * np.abs(coef).max())
+        N = null_space(A)
+        assert np.abs(N.T @ (2 * Q @ ours)).max() < 1e-8 * max(ours @ Q @ ours, 1.0)
+
+
+def test_refuses_bad_velocities_and_open_loops():
+    W = [[0, 0, 1.0], [1, 0, 1.0], [1, 1, 1.0], [0, 0, 1.0]]
+    t = [0, 1, 2, 3]
+    with pytest.raises(ValueError, match=r"velocities must have shape \(4, 3\)"):
+        minimum_snap(W, t, velocities=np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="velocities must be finite or NaN"):
+        minimum_snap(W, t, velocities=np.full((4, 3), np.inf))
+    with pytest.raises(ValueError, match="velocities must be an array"):
+        minimum_snap(W, t, velocities="fast")
+    with pytest.raises(ValueError, match="the last waypoint must equal the first"):
+        minimum_snap(W[:3], t[:3], closed=True)
+    with pytest.raises(ValueError, match="K >= 3"):
+        minimum_snap([[0, 0, 1.0], [0, 0, 1.0]], [0, 1], closed=True)
+    V = np.full((4, 3), np.nan)
+    V[0], V[-1] = [1, 0, 0], [0, 1, 0]
+    with pytest.raises(ValueError, match="first and last rows are the same point"):
+        minimum_snap(W, t, velocities=V, closed=True)
+    with pytest.raises(ValueError, match="closed must be True or False"):
+        minimum_snap(W, t, closed="yes")
