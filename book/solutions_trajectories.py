@@ -1,6 +1,8 @@
 # Solutions of the exercises of the chapter "Flying a trajectory"; tests/test_exercises_trajectories.py checks them.
 """Exercise solutions for book/trajectories.md, each a function the chapter calls and displays."""
 
+import warnings
+
 import numpy as np
 from scipy.optimize import minimize_scalar
 
@@ -65,10 +67,10 @@ def eight(period, size=2.0, altitude=3.0):
 
 
 def max_rotor_speed(traj, params=quadlib.PAPER_PARAMS, samples=401):
-    """The largest feed-forward rotor speed [rpm] over the trajectory, sampled on ``samples`` times."""
-    t = np.linspace(traj.times[0], traj.times[-1], samples)
-    u = np.array([quadlib.flat_state(traj(ti), params)[1] for ti in t])
-    return float(np.sqrt(np.clip(u, 0, None)).max()), float(u.min())
+    """The largest feed-forward rotor speed [rpm] over the trajectory, sampled on ``samples`` times, and
+    the least squared speed [rpm^2], from ``quadlib.feasibility``."""
+    report = quadlib.feasibility(traj, params, samples=samples)
+    return report.speed_max, report.squared_speed_min
 
 
 def traj_ex3_fastest_eight(rpm_limit=8000.0, lo=2.0, hi=20.0, tol=1e-3):
@@ -96,16 +98,15 @@ def flip_rotor_speeds(duration, min_thrust=0.5, params=quadlib.PAPER_PARAMS,
                       samples=401):
     """The least and the largest feed-forward rotor speed [rpm] of the chapter's flip.
 
-    From ``flat_attitude``, at ``samples`` times over the flip (which starts at t = 0).
+    From ``quadlib.feasibility`` (the map of ``flat_attitude``), at ``samples`` times over the
+    flip (which starts at t = 0).
     The least is negative (minus the square root of -u) where a rotor would have to
     push down.
     """
     flip = quadlib.flip_trajectory(duration=duration, min_thrust=min_thrust,
                                    params=params)
-    t = np.linspace(0.0, duration, samples)
-    # squared rotor speeds [rpm^2], shape (samples, 4)
-    u = np.array([quadlib.flat_attitude(flip(ti), params)[3] for ti in t])
-    return float(np.sign(u.min()) * np.sqrt(abs(u.min()))), float(np.sqrt(u.max()))
+    report = quadlib.feasibility(flip, params, samples=samples)
+    return report.speed_min, report.speed_max
 
 
 def traj_ex4_shortest_flip(rpm_limit=8000.0, min_thrust=0.5, lo=0.2, hi=2.0, tol=1e-4):
@@ -135,13 +136,15 @@ def traj_ex4_shortest_flip(rpm_limit=8000.0, min_thrust=0.5, lo=0.2, hi=2.0, tol
     below = flip_rotor_speeds(lo, min_thrust)[0] < 0.0
     limit = "0 rpm" if below else f"{rpm_limit:.0f} rpm"
     flip = quadlib.flip_trajectory(duration=hi, min_thrust=min_thrust)
-    t = np.linspace(0.0, hi, 2001)
-    u = np.array([quadlib.flat_attitude(flip(ti))[3] for ti in t])
+    report = quadlib.feasibility(flip, quadlib.PAPER_PARAMS, samples=2001)
+    t = report.t
     # where the slowest rotor is slowest, on the grid; then refined between neighbours
-    k = u.min(axis=1).argmin()
-    t_min = minimize_scalar(lambda ti: quadlib.flat_attitude(flip(ti))[3].min(),
-                            bounds=(t[k - 1], t[k + 1]), method="bounded",
-                            options={"xatol": 1e-9}).x
+    k = report.u.min(axis=1).argmin()
+    with warnings.catch_warnings():  # the refinement may step just below zero, which is what it looks for
+        warnings.simplefilter("ignore", quadlib.InfeasibleInputWarning)
+        t_min = minimize_scalar(lambda ti: quadlib.flat_attitude(flip(ti))[3].min(),
+                                bounds=(t[k - 1], t[k + 1]), method="bounded",
+                                options={"xatol": 1e-9}).x
     return {"duration": hi, "rpm_min": low, "rpm_max": high, "limit": limit,
             "rate": float(flip.pitch(t)[:, 1].max()), "t_min": float(t_min),
             "pitch_min": float(flip.pitch(t_min)[0]),
