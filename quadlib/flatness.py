@@ -173,11 +173,6 @@ def flat_state(flat, params=PAPER_PARAMS):
         parameters may switch on (motor lag, rotor inertia, drag) are not in it, and the state it
         returns has 12 entries.
 
-    Warns
-    -----
-    InfeasibleInputWarning
-        Where some squared speed is negative (once per calling line under Python's default filter).
-
     Returns
     -------
     x : ndarray, shape (12,)
@@ -194,6 +189,11 @@ def flat_state(flat, params=PAPER_PARAMS):
         Naming the argument: a sample that is not finite or has wrong shapes; free fall
         (``a = -g e_3``: no thrust direction); a thrust direction parallel to the heading's side axis
         R_psi e_2; a horizontal thrust along the heading (gimbal lock of the Euler angles).
+
+    Warns
+    -----
+    InfeasibleInputWarning
+        Where some squared speed is negative (once per calling line under Python's default filter).
 
     References
     ----------
