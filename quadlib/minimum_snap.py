@@ -266,6 +266,10 @@ def minimum_snap(waypoints, times, *, yaw=None, velocities=None, closed=False):
         velocities infinite or of the wrong shape, a closed path whose last waypoint is not its
         first or whose first and last velocities differ, closed not a bool.
 
+    See Also
+    --------
+    feasibility : whether a vehicle can fly the path (rotor speeds, thrust, tilt, body rates).
+
     References
     ----------
     Mellinger and Kumar (2011); Richter, Bry and Roy (2013), who solve the same problem in closed form
