@@ -219,8 +219,8 @@ def feasibility(traj, params=None, *, samples=1001, t_span=None):
 
     References
     ----------
-    Mellinger and Kumar (2011), who check the same bounds along minimum-snap paths; Isogai et al.,
-    Eqs. (29), (30) for the torque and force that the inputs must make.
+    Mellinger and Kumar (2011), Sec. III, for the flat outputs whose map gives the inputs; Isogai et
+    al., Eqs. (29), (30) for the torque and force that the inputs must make.
 
     Examples
     --------
