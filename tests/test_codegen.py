@@ -4,6 +4,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 from derivations import codegen
 
 from .conftest import ROOT
@@ -16,28 +18,40 @@ def run(args, **env):
     )
 
 
-def test_committed_file_is_fresh():
-    proc = run(["-m", "derivations.codegen", "--check"])
-    assert proc.returncode == 0, proc.stdout + proc.stderr
+@pytest.fixture(scope="module")
+def rendered():
+    """quadlib/_generated.py as the derivations give it now, rendered once in this process."""
+    return codegen.render()
 
 
-def test_output_is_identical_under_different_hash_seeds():
+def test_committed_file_is_fresh(rendered):
+    assert rendered == codegen.TARGET.read_text(), "stale: run `python -m derivations.codegen`"
+
+
+def test_output_is_identical_under_different_hash_seeds(rendered):
+    """A process with another hash seed renders the same bytes (sets and dicts ordered by hash
+    must not reach the output)."""
+    seed = "1" if os.environ.get("PYTHONHASHSEED") == "0" else "0"
     script = "import sys; from derivations.codegen import render; sys.stdout.write(render())"
-    outs = {run(["-c", script], PYTHONHASHSEED=seed).stdout for seed in ("0", "1", "4242")}
-    assert len(outs) == 1
-    assert outs.pop() == codegen.TARGET.read_text()
+    proc = run(["-c", script], PYTHONHASHSEED=seed)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == rendered
 
 
-def test_check_fails_with_a_diff_on_a_stale_file(tmp_path):
+def test_check_fails_with_a_diff_on_a_stale_file(tmp_path, rendered, monkeypatch, capsys):
+    """``--check`` on a stale file exits 1 with a unified diff of exactly the stale line."""
+    monkeypatch.setattr(codegen, "render", lambda: rendered)  # the rendering itself is tested above
     stale = tmp_path / "_generated.py"
-    stale.write_text(codegen.TARGET.read_text().replace("_c0*_c1", "_c0*_c0", 1))
-    proc = run(["-m", "derivations.codegen", "--check", "--output", str(stale)])
-    assert proc.returncode == 1
-    removed = [ln for ln in proc.stdout.splitlines() if ln.startswith("-") and not ln.startswith("---")]
-    added = [ln for ln in proc.stdout.splitlines() if ln.startswith("+") and not ln.startswith("+++")]
-    assert "@@" in proc.stdout
-    assert len(removed) == len(added) == 1 and "_c0*_c0" in removed[0] and "_c0*_c1" in added[0], proc.stdout[:2000]
-    assert "stale" in proc.stderr
+    stale.write_text(rendered.replace("_c0*_c1", "_c0*_c0", 1))
+    assert codegen.main(["--check", "--output", str(stale)]) == 1
+    out, err = capsys.readouterr()
+    removed = [ln for ln in out.splitlines() if ln.startswith("-") and not ln.startswith("---")]
+    added = [ln for ln in out.splitlines() if ln.startswith("+") and not ln.startswith("+++")]
+    assert "@@" in out
+    assert len(removed) == len(added) == 1 and "_c0*_c0" in removed[0] and "_c0*_c1" in added[0], out[:2000]
+    assert "stale" in err
+    stale.write_text(rendered)
+    assert codegen.main(["--check", "--output", str(stale)]) == 0
 
 
 def test_header_says_generated_and_do_not_edit():

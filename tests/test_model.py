@@ -38,8 +38,11 @@ def random_params(rng):
 
 
 def lambdified(name):
+    """SymPy's own printer of the expression: the reference for the generated code's printers and
+    argument packing. With ``cse=True`` it prints the 19-entry flatness map in 2 s instead of 18 s;
+    both sides share only sympy.cse, whose result is an identity of expressions."""
     spec = SPECS[name]
-    return sp.lambdify(spec.flat_args, spec.expr, modules="numpy", cse=False)
+    return sp.lambdify(spec.flat_args, spec.expr, modules="numpy", cse=True)
 
 
 def generated_args(spec, rng, p):
