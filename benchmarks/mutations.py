@@ -35,7 +35,7 @@ MUTATIONS = [
     ("parameter digit: kM 4.38e-9 -> 4.83e-9", "quadlib/params.py", "PAPER_PARAMS = QuadParams(", "kM=(4.38e-9,)", "kM=(4.83e-9,)"),
     ("parameter digit: g 9.80665 -> 9.80655", "quadlib/params.py", "PAPER_PARAMS = QuadParams(", "g=9.80665", "g=9.80655"),
     ("index swap: I11 and I22 when the paper's quad becomes a MultirotorParams", "quadlib/params.py",
-     "The same vehicle as a MultirotorParams", "(self.I11, self.I22, self.I33)", "(self.I22, self.I11, self.I33)"),
+     "super().__init__(", '(checked["I11"], checked["I22"], checked["I33"])', '(checked["I22"], checked["I11"], checked["I33"])'),
     ("operand swap: rho x F becomes F x rho in the allocation matrix", "quadlib/params.py", "def __post_init__",
      "np.cross(self.positions, thrust)", "np.cross(thrust, self.positions)"),
     ("J instead of J^-1 in the rotation-matrix -> Euler conversion", "quadlib/sim_rotation_matrix.py", "def _to_euler_state",

@@ -3,6 +3,7 @@
 """Shared constants, argument checks and events of quadlib's integrators."""
 
 import inspect
+from dataclasses import dataclass
 from math import cos
 
 import numpy as np
@@ -10,9 +11,11 @@ import numpy as np
 from ._validate import finite_array
 from ._warnings import check_angles, check_squared_speeds
 from .model import GimbalLockError, hover_state
-from .params import as_multirotor
+from .params import MultirotorParams, as_multirotor, vehicle_of
 
 __all__ = [
+    "Saturation",
+    "resolve_vehicle",
     "PAPER_X0",
     "PAPER_MOTOR_RPM",
     "PAPER_T_SPAN",
@@ -37,12 +40,115 @@ SIMULATION_COS_THETA_MIN = 1e-3
 #: Names of the 12 state components, in order, for messages.
 STATE_NAMES = ("dpsi", "dtheta", "dphi", "psi", "theta", "phi", "r1", "r2", "r3", "dr1", "dr2", "dr3")
 
+def resolve_vehicle(u, params):
+    """(vehicle, controller_params): the vehicle to fly, converted here once, and the controller's.
+
+    A controller or trajectory built for a vehicle carries it as ``u.params``. With ``params``
+    None that vehicle is flown (the paper's when ``u`` carries none); an explicit ``params`` is
+    flown as given, even where it differs (a deliberate robustness study), and the result then
+    records both.
+    """
+    own = getattr(u, "params", None)
+    own = own if isinstance(own, MultirotorParams) else None
+    vehicle = as_multirotor(own if params is None else params)
+    return vehicle, own
+
+
+@dataclass(frozen=True)
+class Saturation:
+    """How long each rotor's command sat at a limit of the vehicle's rotor speeds.
+
+    Attributes
+    ----------
+    fraction : ndarray, shape (n,)
+        Share of the simulated time in [0, 1] during which rotor i was commanded at or beyond a
+        limit: below omega_min^2 or above omega_max^2 of ``speed_limits`` (without limits: at or
+        below zero, a rotor stopped).
+    first_time : ndarray, shape (n,)
+        Time [s] at which rotor i first reached a limit; NaN where it never did.
+    limits : (float, float)
+        The squared-speed interval (omega_min^2, omega_max^2) [unit^2] the plant applies; (0, inf)
+        without ``speed_limits``.
+
+    Notes
+    -----
+    Measured on the commands the integrator evaluated (held between evaluations): exact for a
+    constant input and for a sampled-data controller, and accurate to the solver's step otherwise.
+    """
+
+    fraction: np.ndarray
+    first_time: np.ndarray
+    limits: tuple
+
+    @property
+    def any(self):
+        """True if some rotor reached a limit."""
+        return bool((self.fraction > 0).any() or np.isfinite(self.first_time).any())
+
+    def __repr__(self):
+        frac = ", ".join(f"{f:.3g}" for f in self.fraction)
+        first = ", ".join("never" if np.isnan(v) else f"{v:.4g} s" for v in self.first_time)
+        return f"Saturation(fraction=[{frac}], first_time=[{first}])"
+
+
+def at_limits(U, limits):
+    """Boolean mask, shape of U: the commands at or beyond the limits (lo, hi) [unit^2]."""
+    lo, hi = limits
+    U = np.asarray(U, dtype=float)
+    tol = 1e-12 * max(hi if np.isfinite(hi) else 0.0, np.abs(U).max() if U.size else 0.0, 1e-300)
+    return (U <= lo + tol) | (U >= hi - tol)
+
+
+def saturation(times, U, t0, t_end, limits, n):
+    """A ``Saturation`` from commands U, shape (k, n), applied from the (unsorted) ``times`` on.
+
+    Each command holds until the next evaluation time; evaluations outside [t0, t_end] (a rejected
+    step's) are dropped.
+    """
+    times = np.asarray(times, dtype=float).reshape(-1)
+    U = np.asarray(U, dtype=float).reshape(-1, n)
+    keep = (times >= t0) & (times <= t_end)
+    times, U = times[keep], U[keep]
+    order = np.argsort(times, kind="stable")
+    times, sat = times[order], at_limits(U[order], limits)
+    span = t_end - t0
+    if times.size == 0 or span <= 0:
+        return Saturation(np.zeros(n), np.full(n, np.nan), limits)
+    dt = np.diff(np.append(times, t_end))
+    fraction = np.clip((dt[:, None] * sat).sum(axis=0) / span, 0.0, 1.0)
+    hit = sat.any(axis=0)
+    first = np.where(hit, times[np.argmax(sat, axis=0)], np.nan)
+    return Saturation(fraction, first, limits)
+
+
+class CommandLog:
+    """The commands an integrator applied, (t, u) per evaluation, for ``Saturation``."""
+
+    __slots__ = ("t", "u")
+
+    def __init__(self):
+        self.t, self.u = [], []
+
+    def add(self, t, u):
+        self.t.append(t)
+        self.u.append(u)
+
+    def saturation(self, vehicle, t0, t_end, constant=None):
+        n = vehicle.n
+        if constant is not None:
+            return saturation([t0], np.asarray(constant)[None], t0, t_end, vehicle.u_limits, n)
+        if not self.t:
+            return saturation([], np.empty((0, n)), t0, t_end, vehicle.u_limits, n)
+        return saturation(self.t, np.stack([np.asarray(v, dtype=float) for v in self.u]), t0, t_end,
+                          vehicle.u_limits, n)
+
+
 HINT = "use quadlib.simulate_rotation_matrix, which integrates the same physics without Euler angles"
 
 
 def check_x0(x0, params=None):
     x0 = finite_array("x0", x0)
-    nx = 12 if params is None else as_multirotor(params).nx
+    nx = 12 if params is None else vehicle_of(params).nx
     if x0.shape != (nx,):
         extra = " (12 rigid-body states and the rotor speeds, since tau_m > 0)" if nx > 12 else ""
         raise ValueError(f"x0 must have shape ({nx},){extra}, got shape {x0.shape}")
@@ -59,7 +165,7 @@ def check_x0(x0, params=None):
 
 def refuse_effects(params, name):
     """ValueError when ``params`` switches on effects that only ``simulate`` integrates."""
-    if as_multirotor(params).has_effects:
+    if vehicle_of(params).has_effects:
         raise ValueError(
             f"{name} integrates the paper's model only; these parameters switch on motor lag, rotor inertia "
             "or drag (tau_m, rotor_inertia, drag, rotor_drag): use quadlib.simulate"
@@ -82,13 +188,15 @@ def wind_function(wind):
     return lambda t: w
 
 
-def check_u_value(name, value, n_rotors=4, unit="rpm"):
+def check_u_value(name, value, n_rotors=4, unit="rpm", limited=False):
+    """``value`` as a checked command, shape (n_rotors,); negative entries refused unless ``limited``
+    (a vehicle with ``speed_limits``, whose plant clips every command)."""
     u = finite_array(name, value)
     if u.shape != (n_rotors,):
         raise ValueError(
             f"{name} must have shape ({n_rotors},) (squared motor speeds [{unit}^2]), got shape {u.shape}"
         )
-    if (u < 0).any():
+    if not limited and (u < 0).any():
         raise ValueError(f"{name} holds squared motor speeds [{unit}^2] and must be non-negative, got {u.tolist()}")
     return u
 
@@ -119,21 +227,21 @@ def input_function(u, params):
     The input has one squared speed per rotor of ``params``. The first output of a callable, and
     a constant input, are checked for unit slips (UnitWarning).
     """
-    mp = as_multirotor(params)
-    n_rotors, unit = mp.n, mp.speed_unit
+    mp = vehicle_of(params)
+    n_rotors, unit, limited = mp.n, mp.speed_unit, mp.speed_limits is not None
     if callable(u):
         check_callback("u", u, 2, "u(t, x)")
         warned = []
 
         def u_of(t, x):
-            value = check_u_value(f"u(t, x) at t = {t:.6g} s", u(t, x), n_rotors, unit)
+            value = check_u_value(f"u(t, x) at t = {t:.6g} s", u(t, x), n_rotors, unit, limited)
             if not warned:  # the unit check looks at the first output only
                 warned.append(True)
-                check_squared_speeds("u(t, x)", value, params)
+                check_squared_speeds("u(t, x)", np.maximum(value, 0.0), mp)
             return value
         return u_of, None
-    u = check_u_value("u", u, n_rotors, unit)
-    check_squared_speeds("u", u, params)
+    u = check_u_value("u", u, n_rotors, unit, limited)
+    check_squared_speeds("u", np.maximum(u, 0.0), mp)
     return (lambda t, x: u), u
 
 

@@ -5,7 +5,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .params import PAPER_PARAMS, as_multirotor
+from .params import PAPER_PARAMS, vehicle_of
 
 __all__ = ["allocation_matrix", "thrust_torque_matrix", "hover_input", "HOVER_TOLERANCE"]
 
@@ -38,7 +38,7 @@ def allocation_matrix(params=PAPER_PARAMS):
     >>> bool((allocation_matrix()[:2] == 0).all())
     True
     """
-    return as_multirotor(params)._allocation.copy()
+    return vehicle_of(params)._allocation.copy()
 
 
 def thrust_torque_matrix(params=PAPER_PARAMS):
@@ -49,7 +49,7 @@ def thrust_torque_matrix(params=PAPER_PARAMS):
     ndarray, shape (4, n)
         [N/unit^2] in row 0, [N m/unit^2] in rows 1-3.
     """
-    return as_multirotor(params)._allocation[2:].copy()
+    return vehicle_of(params)._allocation[2:].copy()
 
 
 def hover_input(params=PAPER_PARAMS):
@@ -88,7 +88,7 @@ def hover_input(params=PAPER_PARAMS):
     >>> np.sqrt(hover_input()).round(1).tolist()  # rpm
     [4762.5, 4762.5, 4762.5, 4762.5]
     """
-    return _hover(as_multirotor(params)).copy()
+    return _hover(vehicle_of(params)).copy()
 
 
 @lru_cache(maxsize=256)
@@ -101,10 +101,15 @@ def _hover(p):
     u = _snap_equal(u)
     residual = np.linalg.norm(A @ u - b) / (p.m * p.g)
     if residual > HOVER_TOLERANCE or u.min() < 0:
+        spins = set(p.rotor_spin)
+        hint = ("; every rotor spins the same way, so their reaction moments cannot cancel: check rotor_spin"
+                if len(spins) == 1 and p.n > 1 else
+                "; a vehicle that has lost a rotor may still fly, but not level and still (it must spin about "
+                "its thrust axis, a flight hover_input does not look for)")
         raise ValueError(
-            "params: this rotor layout cannot hover level with non-negative squared speeds: the best "
-            f"u >= 0 leaves a force and torque residual of {residual:.3g} times the weight "
-            "(check rotor_spin and rotor_axes)"
+            f"params: this layout of {p.n} rotors cannot hover level: no squared speeds u >= 0 make the force "
+            f"(0, 0, m g) with zero torque; the best leaves a force and torque residual of {residual:.3g} times "
+            f"the weight{hint}"
         )
     u.setflags(write=False)
     return u
@@ -189,7 +194,7 @@ def control_authority(params, u_max, wrench=None):
     """
     from itertools import combinations
 
-    p = as_multirotor(params)
+    p = vehicle_of(params)
     if not (np.isfinite(u_max) and u_max > 0):
         raise ValueError(f"u_max must be a positive finite number [{p.u_unit}], got {u_max!r}")
     C = p._allocation[2:]

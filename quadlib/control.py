@@ -8,7 +8,7 @@ from ._validate import finite_array
 from ._warnings import check_angles
 from .controllers import HoverController, MotorOffset
 from .model import hover_input, hover_state, linearize
-from .params import PAPER_PARAMS, as_multirotor, as_params
+from .params import PAPER_PARAMS, as_multirotor
 from .weights import (
     BRYSON_MAX_DEVIATION,
     BRYSON_MAX_INPUT_FRACTION,
@@ -39,7 +39,7 @@ _STATE_NAMES = ("dpsi", "dtheta", "dphi", "psi", "theta", "phi", "r1", "r2", "r3
 def linearize_scaled(params=PAPER_PARAMS, x0=None, u0=None):
     """The linearisation with inputs in units of the hover input, v = u / u0: well scaled for ``control.lqr``.
 
-    ``linearize`` gives B per rpm^2, with entries near 1e-7, and Bryson's R has entries near
+    For the paper's quad ``linearize`` gives B per rpm^2, with entries near 1e-7, and Bryson's R has entries near
     1e-14 [1/rpm^4] beside Q's of order one: the matrix pencil that ``control.lqr`` (scipy's
     ``solve_continuous_are``) reorders then spans some fifteen orders of magnitude and its
     generalised Schur reordering fails. With u = D v, D = diag(u0), the same cost reads
@@ -47,11 +47,11 @@ def linearize_scaled(params=PAPER_PARAMS, x0=None, u0=None):
 
     Parameters
     ----------
-    params : QuadParams or mapping, optional
+    params : MultirotorParams or mapping, optional
     x0 : array_like, shape (12,), optional
         Operating point; default ``hover_state()``.
     u0 : array_like, shape (n,), optional
-        Operating input [rpm^2]; default ``hover_input(params)``. Its entries must be positive.
+        Operating input [unit^2]; default ``hover_input(params)``. Its entries must be positive.
 
     Returns
     -------
@@ -60,7 +60,7 @@ def linearize_scaled(params=PAPER_PARAMS, x0=None, u0=None):
     Bv : ndarray, shape (12, n)
         ``B @ D``: the response to inputs in units of u0 (dimensionless).
     D : ndarray, shape (n, n)
-        ``diag(u0)`` [rpm^2]: u = D v, and a gain K_v for v is ``K = D @ K_v`` for u.
+        ``diag(u0)`` [unit^2]: u = D v, and a gain K_v for v is ``K = D @ K_v`` for u.
 
     Examples
     --------
@@ -76,10 +76,10 @@ def linearize_scaled(params=PAPER_PARAMS, x0=None, u0=None):
     >>> bool(np.abs(D @ K_v - K).max() < 1e-9 * np.abs(K).max())
     True
     """
-    p = as_params(params)
+    p = as_multirotor(params)
     u0 = hover_input(p) if u0 is None else finite_array("u0", u0)
     if u0.ndim != 1 or not (u0 > 0).all():
-        raise ValueError(f"u0 must be a 1-D array of positive squared motor speeds [rpm^2], got {u0!r}")
+        raise ValueError(f"u0 must be a 1-D array of positive squared motor speeds [{p.u_unit}], got {u0!r}")
     A, B = linearize(p, x0, u0)
     D = np.diag(u0)
     return A, B @ D, D
@@ -135,8 +135,8 @@ def _diagnose(A, B, Q, names=_STATE_NAMES):
     return None
 
 
-def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False, rpm_limits=None,
-              anti_windup=True):
+def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False, speed_limits=None,
+              anti_windup=True, rpm_limits=None):
     """Design an LQR that holds the vehicle at a hover point.
 
     The plant is the linearisation of the 12-state model at ``x_ref`` (the paper's variational
@@ -152,27 +152,34 @@ def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False
 
     Parameters
     ----------
-    params : QuadParams or mapping, optional
-    Q : array_like, shape (12, 12) or (16, 16), optional
+    params : MultirotorParams or mapping, optional
+        The vehicle (default ``PAPER_PARAMS``); the controller carries it as ``.params`` and
+        ``simulate`` flies it.
+    Q : array_like, shape (nx, nx) or (nx + 4, nx + 4), optional
         State weight, symmetric positive semi-definite; default by Bryson's rule
         (``bryson_weights``). With ``integral`` the last four rows weight the integrated errors.
-    R : array_like, shape (4, 4), optional
-        Input weight [1/rpm^4], symmetric positive definite; default by Bryson's rule.
+    R : array_like, shape (n, n), optional
+        Input weight [1/unit^4, unit the vehicle's ``speed_unit``], symmetric positive definite;
+        default by Bryson's rule, which needs a positive hover input on every rotor (pass R
+        for a vehicle that hovers with a rotor stopped).
     x_ref : array_like, shape (12,), optional
         Hover point to hold: any position and yaw, zero rates, pitch, roll and velocity.
         Default: r = (0, 0, 3) m, psi = 0. Yaw errors are taken the short way round.
     integral : bool, optional
         Add integral action on r1, r2, r3 and psi, which removes steady offsets under
         constant disturbances.
-    rpm_limits : (float, float), optional
-        Lowest and highest motor speed [rpm]; commands are clipped to them. Without it the
-        command is clipped at zero only.
+    speed_limits : (float, float), optional
+        Lowest and highest rotor speed [the vehicle's ``speed_unit``: rpm for the paper's quad,
+        rad/s for the Crazyflie]; commands are clipped to them. Default: the vehicle's own
+        ``speed_limits``, and without them the command is clipped at zero only.
     anti_windup : bool or float, optional
         With integral action, keep the integrators from winding up while a command is
         clipped (back-calculation, see ``HoverController.tracking_time``). True (default)
         uses a tracking time of one over the fastest closed-loop decay rate, max(-Re p), so
         that the integrators follow the limits as fast as the fastest loop; a number sets it
         [s]; False integrates plainly.
+    rpm_limits : (float, float), optional
+        The former name of ``speed_limits`` (read in the vehicle's ``speed_unit``).
 
     Returns
     -------
@@ -185,8 +192,8 @@ def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False
     ValueError
         For weights of the wrong shape, not symmetric, Q not positive semi-definite or R not
         positive definite, weights for which no stabilising LQR exists (naming the mode that
-        Q leaves unweighted), an ``x_ref`` that is not a hover point, bad ``rpm_limits`` or a
-        bad ``anti_windup``.
+        Q leaves unweighted), an ``x_ref`` that is not a hover point, bad ``speed_limits`` or a
+        bad ``anti_windup``, or default weights for a vehicle that hovers only with a rotor stopped.
 
     Examples
     --------
@@ -198,16 +205,29 @@ def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False
     """
     if hasattr(params, "shape") or isinstance(params, (list, tuple)):
         raise ValueError(
-            f"params must be a QuadParams or a mapping of its fields, got {type(params).__name__}: "
+            f"params must be a MultirotorParams or a mapping of its fields, got {type(params).__name__}: "
             "lqr_hover takes params first, so pass the weights by name: lqr_hover(Q=Q, R=R) or "
             "lqr_hover(params, Q=Q, R=R)"
         )
-    params = as_params(params)
-    mp = as_multirotor(params)
+    params = mp = as_multirotor(params)
+    if rpm_limits is not None:
+        if speed_limits is not None:
+            raise ValueError("pass speed_limits or its former name rpm_limits, not both")
+        speed_limits, limits_name = rpm_limits, "rpm_limits"
+    else:
+        limits_name = "speed_limits"
+    if speed_limits is None:
+        speed_limits = mp.speed_limits
     x_ref = hover_state() if x_ref is None else finite_array("x_ref", x_ref).copy()
     if x_ref.shape != (12,):
         raise ValueError(f"x_ref must have shape (12,), got shape {x_ref.shape}")
     u0 = hover_input(params)
+    if R is None and u0.min() <= 1e-6 * u0.max():
+        stopped = [i for i in range(len(u0)) if u0[i] <= 1e-6 * u0.max()]
+        raise ValueError(
+            f"this vehicle hovers only with rotor(s) {stopped} (0-based) stopped: there is no hover with a "
+            "positive input on every rotor, and Bryson's rule, which sizes R from the hover input, would divide "
+            f"by zero; pass your own weights, lqr_hover(params, Q, R) with R of shape ({len(u0)}, {len(u0)})")
     if mp.tau_m:  # motor lag: the rotor speeds are states, at their hover values
         x_ref = np.concatenate([x_ref, np.sqrt(u0)])
     check_angles("x_ref", x_ref[3:6])
@@ -216,15 +236,17 @@ def lqr_hover(params=PAPER_PARAMS, Q=None, R=None, *, x_ref=None, integral=False
         raise ValueError("x_ref must be a hover point: zero rates, pitch, roll and velocity (any r and psi)")
     nu = len(u0)
     nx = mp.nx
-    if rpm_limits is None:
+    if speed_limits is None:
         u_min, u_max = 0.0, np.inf
     else:
-        limits = finite_array("rpm_limits", rpm_limits)
+        unit = mp.speed_unit
+        limits = finite_array(limits_name, speed_limits)
         if limits.shape != (2,):
-            raise ValueError(f"rpm_limits must be a pair (low, high) [rpm], got {rpm_limits!r}")
+            raise ValueError(f"{limits_name} must be a pair (low, high) [{unit}], got {speed_limits!r}")
         lo, hi = (float(v) for v in limits)
         if not 0 <= lo < np.sqrt(u0).min() <= np.sqrt(u0).max() < hi:
-            raise ValueError(f"rpm_limits must satisfy 0 <= low < hover speed < high, got {rpm_limits!r}")
+            raise ValueError(f"{limits_name} must satisfy 0 <= low < hover speed < high [{unit}], got {speed_limits!r} "
+                             f"(hover needs {np.sqrt(u0).min():.5g} to {np.sqrt(u0).max():.5g} {unit})")
         u_min, u_max = lo**2, hi**2
     if not (isinstance(anti_windup, bool) or (isinstance(anti_windup, (int, float)) and anti_windup > 0
                                               and np.isfinite(anti_windup))):

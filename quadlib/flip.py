@@ -11,7 +11,7 @@ from numpy.polynomial import chebyshev, legendre
 
 from ._validate import finite_array
 from .flatness import FlatSample
-from .params import PAPER_PARAMS, as_multirotor
+from .params import PAPER_PARAMS, vehicle_of
 
 __all__ = ["FlipTrajectory", "flip_trajectory", "sin_power_cosines"]
 
@@ -350,7 +350,7 @@ def flip_trajectory(start=(0.0, 0.0, 3.0), *, duration=1.0, min_thrust=0.5, head
         raise ValueError(f"duration must be positive [s], got {duration!r}")
     if not 0 < mu <= 1:
         raise ValueError(f"min_thrust must be in (0, 1] (a fraction of g at the top), got {min_thrust!r}")
-    g = as_multirotor(params).g
+    g = vehicle_of(params).g
     k = ROTATION_POWER
     b = sin_power_cosines(k)
     sigma = _harmonics(b / b[0], 1)  # sigma' = sin^2k(pi tau) / its mean, which is b[0]

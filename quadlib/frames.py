@@ -2,6 +2,7 @@
 """Rotor layouts ("+", "x", H, hexa, octo, coaxial Y6, tilted rotors) and vehicle presets."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -180,6 +181,8 @@ _FOERSTER_THRUST = (2.130295e-11, 1.032633e-6, 5.484560e-4)
 _FOERSTER_SPEED = (0.04076521, 380.8359)
 _FOERSTER_TORQUE_RATIO = 0.005964552
 _CF_MASS = 0.027
+#: The largest motor command of the Crazyflie, a 16-bit PWM ratio.
+_CF_COMMAND_MAX = 65535
 _CF_INERTIA = np.array([[16.571710, 0.830806, 0.718277],
                         [0.830806, 16.655602, 1.800197],
                         [0.718277, 1.800197, 29.261652]]) * 1e-6
@@ -197,11 +200,15 @@ def _crazyflie_kF(m, g):
 #: The Crazyflie 2.0 nano quadcopter as an "x" frame with speeds in rad/s: mass and the full inertia
 #: tensor identified by Förster (2015); arm length 46 mm (92 mm motor to motor); kF the ratio of
 #: thrust to squared speed at hover on Förster's thrust and speed maps, and kM = 0.005964552 m kF,
-#: his torque-to-thrust ratio.
-CRAZYFLIE_PARAMS = x_frame(
+#: his torque-to-thrust ratio. speed_limits (0, 3052.4) rad/s: the top is Förster's speed map at the
+#: full 16-bit command (omega = 0.04076521 * 65535 + 380.8359); it extrapolates his fit to the end of
+#: the command range, and we could not confirm a measured top speed. The bottom is 0: a stopped
+#: motor (the map's 380.8 rad/s at c = 0 is its intercept, not an idle speed). rotorpy's Crazyflie
+#: uses (0, 2500) rad/s, for which we found no source.
+CRAZYFLIE_PARAMS = replace(x_frame(
     0.046, _crazyflie_kF(_CF_MASS, 9.81), _FOERSTER_TORQUE_RATIO * _crazyflie_kF(_CF_MASS, 9.81), _CF_MASS,
     _CF_INERTIA, g=9.81, speed_unit="rad/s",
-)
+), speed_limits=(0.0, _FOERSTER_SPEED[0] * _CF_COMMAND_MAX + _FOERSTER_SPEED[1]))
 
 #: An illustrative hexacopter built from the paper's motors (kF, kM of Eqs. 24-25, rpm) on 0.365 m
 #: arms: 2.3 kg, principal inertia (0.045, 0.045, 0.085) kg m^2, alternating spins. Not a vehicle from

@@ -9,7 +9,7 @@ import numpy as np
 from . import _generated as gen
 from ._validate import finite_array
 from .flatness import _check_singular, _check_thrust, _fields, _solver
-from .params import PAPER_PARAMS, as_multirotor
+from .params import PAPER_PARAMS, vehicle_for, vehicle_of
 
 __all__ = ["GeometricGains", "GeometricController", "geometric_tracking", "attitude_error"]
 
@@ -91,7 +91,7 @@ class GeometricGains:
     def from_frequencies(cls, params=PAPER_PARAMS, position=2.0, attitude=12.0, damping=0.9):
         """Gains that give the linearised loops natural frequencies ``position`` and ``attitude`` [rad/s]
         and the damping ratio ``damping``: k_x = m w^2, k_v = 2 zeta m w, k_R = I_kk w^2, k_Omega = 2 zeta I_kk w."""
-        p = as_multirotor(params)
+        p = vehicle_of(params)
         for name, value in (("position", position), ("attitude", attitude), ("damping", damping)):
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
@@ -109,7 +109,7 @@ class GeometricController:
 
     def __init__(self, traj, params, gains):
         self.traj = traj
-        self.params = as_multirotor(params)
+        self.params = vehicle_of(params)
         self.gains = gains
         p = self.params
         self._S = _solver(p)
@@ -207,7 +207,7 @@ class GeometricController:
         return self.control_se3(t, R, Omega, xs[6:9], xs[9:12])
 
 
-def geometric_tracking(traj, params=PAPER_PARAMS, *, gains=None):
+def geometric_tracking(traj, params=None, *, gains=None):
     """The SE(3) tracking controller of Lee, Leok and McClamroch with the flatness feed-forward.
 
     The thrust is f = F . R e_3 with F = -k_x e_x - k_v e_v + m (a_d + g e_3); the commanded attitude
@@ -225,8 +225,9 @@ def geometric_tracking(traj, params=PAPER_PARAMS, *, gains=None):
     traj : callable
         ``traj(t)`` returns a flat sample (``FlatSample`` or mapping with r, v, a, j, s and psi, dpsi,
         ddpsi), for example a ``minimum_snap`` trajectory.
-    params : MultirotorParams, QuadParams or mapping, optional
-        Vehicle parameters (default ``PAPER_PARAMS``).
+    params : MultirotorParams or mapping, optional
+        The vehicle; default ``traj.params`` when the trajectory carries one, else
+        ``PAPER_PARAMS``. The controller carries it as ``.params``.
     gains : GeometricGains, optional
         Default ``GeometricGains.from_frequencies(params)`` (2 rad/s position, 12 rad/s attitude,
         damping 0.9).
@@ -259,6 +260,7 @@ def geometric_tracking(traj, params=PAPER_PARAMS, *, gains=None):
     """
     if not callable(traj):
         raise ValueError(f"traj must be callable as traj(t) -> flat sample, got {type(traj).__name__}")
+    params = vehicle_for(traj, params)
     if gains is None:
         gains = GeometricGains.from_frequencies(params)
     elif not isinstance(gains, GeometricGains):

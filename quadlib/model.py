@@ -20,7 +20,7 @@ from . import _generated as gen
 from ._effects import check_wind, effects_derivative, effects_jacobians
 from ._validate import finite_array, state_array
 from .allocation import hover_input
-from .params import PAPER_PARAMS, MultirotorParams, QuadParams, as_multirotor
+from .params import PAPER_PARAMS, MultirotorParams, vehicle_of
 
 __all__ = [
     "COS_THETA_MIN",
@@ -84,13 +84,38 @@ def _vector(name, value, n):
     return xs
 
 
+class _Missing:
+    def __repr__(self):
+        return "<missing>"
+
+
+_MISSING = _Missing()
+
+
+def _slip(t, u):
+    """TypeError for a call that left out t: state_derivative(x, u) or state_derivative(x, u, params)."""
+    if u is _MISSING:
+        return TypeError("state_derivative takes (t, x, u[, params]); it got two arguments, which looks like "
+                         "state_derivative(x, u) with the time left out: call state_derivative(0.0, x, u)")
+    return TypeError(f"t must be the time [s], a number, but got an array of shape {np.shape(t)}: this looks like "
+                     "state_derivative(x, u, params) with the time left out; call state_derivative(0.0, x, u, params)")
+
+
+def _clip_u(u, lo, hi):
+    """The squared speeds the plant applies: the command clipped to the vehicle's [lo, hi] [unit^2]."""
+    try:
+        return np.clip(np.asarray(u, dtype=float), lo, hi)
+    except (TypeError, ValueError):
+        return u  # left to the checks, which name the argument
+
+
 def _is_batch(x, u):
     return (type(x) is np.ndarray and x.ndim > 1) or (type(u) is np.ndarray and u.ndim > 1) or (
         type(x) is not np.ndarray and np.ndim(x) > 1
     )
 
 
-def state_derivative(t, x, u, params=PAPER_PARAMS, wind=None):
+def state_derivative(t, x, u=_MISSING, params=PAPER_PARAMS, wind=None):
     """Right-hand side f(x, u) of the state equation: attitude (Eqs. 29, 32) and position (Eq. 30).
 
     With the parameters' effects switched on (``MultirotorParams`` ``tau_m``, ``rotor_inertia``,
@@ -104,7 +129,8 @@ def state_derivative(t, x, u, params=PAPER_PARAMS, wind=None):
     Parameters
     ----------
     t : float
-        Time [s]. The model is autonomous; ``t`` is accepted for the solvers' sake.
+        Time [s]. The model is autonomous; ``t`` is accepted for the solvers' sake. A call that
+        leaves it out (``state_derivative(x, u)``) raises a TypeError that says so.
     x : array_like, shape (nx,) or (..., nx)
         ``(dpsi, dtheta, dphi [rad/s], psi, theta, phi [rad], r1, r2, r3 [m], dr1, dr2, dr3 [m/s])``,
         followed by the rotor speeds ``omega_1 .. omega_n`` [speed_unit] when the parameters have
@@ -112,10 +138,16 @@ def state_derivative(t, x, u, params=PAPER_PARAMS, wind=None):
     u : array_like, shape (n,) or (..., n)
         Squared rotor speeds ``omega_i^2`` in the parameters' unit (rpm^2 for the paper's quad),
         non-negative; broadcast against ``x``. n is the number of rotors of ``params``. With
-        motor lag these are the commands, which the rotor speeds follow.
-    params : MultirotorParams, QuadParams or mapping, optional
-        Vehicle parameters (default ``PAPER_PARAMS``). A mapping, as python-control passes,
-        overrides fields of ``PAPER_PARAMS``.
+        motor lag these are the commands, which the rotor speeds follow. A vehicle with
+        ``speed_limits`` applies the command clipped to [omega_min^2, omega_max^2] (any command,
+        negative ones included, is then accepted: the motors saturate).
+    params : MultirotorParams or mapping, optional
+        The vehicle (default ``PAPER_PARAMS``; a ``QuadParams`` is one). A mapping, as
+        python-control passes its ``params`` dict, overrides fields of ``PAPER_PARAMS``: any
+        field of ``MultirotorParams`` (``tau_m``, ``drag``, ``speed_limits``, ...) or of
+        ``QuadParams`` (``m``, ``L``, ``I11``, ...). To give python-control another vehicle,
+        close over it: ``control.nlsys(lambda t, x, u, params: state_derivative(t, x, u, CF),
+        states=CF.nx, inputs=CF.n)``; its ``params`` dict cannot hold a vehicle.
     wind : array_like, shape (3,) or (..., 3), optional
         Wind velocity in the stationary frame [m/s]; default still air. It acts through the
         airspeed, so only on parameters with ``drag`` or ``rotor_drag``.
@@ -147,8 +179,11 @@ def state_derivative(t, x, u, params=PAPER_PARAMS, wind=None):
     >>> bool(np.allclose(state_derivative(0.0, hover_state(), hover_input()), 0.0, atol=1e-12))
     True
     """
-    tp = type(params)
-    p = params._multirotor if tp is QuadParams else params if tp is MultirotorParams else as_multirotor(params)
+    if not isinstance(t, (float, int)) and (u is _MISSING or np.ndim(t) > 0):
+        raise _slip(t, u)
+    p = params if isinstance(params, MultirotorParams) else vehicle_of(params)
+    if p._u_limits is not None:
+        u = _clip_u(u, *p._u_limits)
     if p._effects is not None:
         return effects_derivative(x, u, p, wind, _gimbal_error, COS_THETA_MIN)
     if wind is not None:  # still validated: it has no effect without drag
@@ -200,7 +235,7 @@ def _attitude_args(x, params):
     """Checked (x, params) for the attitude functions: a 6- or 12-state array away from gimbal lock."""
     x = state_array("x", x)
     _check_gimbal(x[..., 4])
-    return x, as_multirotor(params)
+    return x, vehicle_of(params)
 
 
 def _check_gimbal(theta):
@@ -316,7 +351,7 @@ def hover_state(altitude=HOVER_ALTITUDE, params=None):
     x = np.zeros(12)
     x[8] = float(h)
     if params is not None:
-        p = as_multirotor(params)
+        p = vehicle_of(params)
         if p.tau_m:
             x = np.concatenate([x, np.sqrt(hover_input(p))])
     return x
@@ -365,7 +400,7 @@ def linearize(params=PAPER_PARAMS, x0=None, u0=None, wind=None):
     >>> A.shape, B.shape
     ((12, 12), (12, 4))
     """
-    p = as_multirotor(params)
+    p = vehicle_of(params)
     if p._effects is not None:
         x0 = hover_state(params=p) if x0 is None else finite_array("x0", x0)
         u0 = hover_input(p) if u0 is None else finite_array("u0", u0)

@@ -6,11 +6,12 @@ import math
 from collections.abc import Mapping
 from dataclasses import KW_ONLY, dataclass, field, fields, replace
 from functools import lru_cache
+from types import SimpleNamespace
 
 import numpy as np
 
 from . import _generated as gen
-from ._warnings import check_arm
+from ._warnings import check_vehicle
 
 __all__ = [
     "MultirotorParams",
@@ -103,6 +104,11 @@ class MultirotorParams:
         Rotor-drag coefficients (k_d, k_z) [N/(unit m/s)], >= 0: rotor i's force
         -omega_i (k_d across a_i, k_z along a_i) times the airspeed at its hub, acting at the
         hub. Default zero.
+    speed_limits : (float, float), optional
+        Lowest and highest rotor speed (omega_min, omega_max) [speed_unit], 0 <= omega_min <
+        omega_max. The plant (``state_derivative`` and every simulator) applies the commanded
+        squared speeds clipped to [omega_min^2, omega_max^2]; with motor lag the commanded speed
+        is clipped, so the rotor speeds stay within the limits. Default None: no limit but zero.
 
     Raises
     ------
@@ -139,15 +145,17 @@ class MultirotorParams:
     rotor_inertia: float = _unit("kg m^2", "")
     drag: tuple = _unit("N/(m/s)^2", "")
     rotor_drag: tuple = _unit("N/(unit m/s)", "")
+    speed_limits: tuple | None = _unit("unit", "")
     _effects: object = field(init=False, repr=False, compare=False)
     _allocation: np.ndarray = field(init=False, repr=False, compare=False)
     _wrench_matrix: np.ndarray = field(init=False, repr=False, compare=False)
     _kernel: tuple = field(init=False, repr=False, compare=False)
     _rigid: tuple = field(init=False, repr=False, compare=False)
     _principal: tuple = field(init=False, repr=False, compare=False)
+    _u_limits: tuple = field(init=False, repr=False, compare=False)
 
     def __init__(self, m, g, inertia, rotor_positions, rotor_spin, kF, kM, *, rotor_axes=None, speed_unit="rpm",
-                 tau_m=0.0, rotor_inertia=0.0, drag=(0.0, 0.0, 0.0), rotor_drag=(0.0, 0.0)):
+                 tau_m=0.0, rotor_inertia=0.0, drag=(0.0, 0.0, 0.0), rotor_drag=(0.0, 0.0), speed_limits=None):
         s = object.__setattr__
         s(self, "m", _positive("m", m, "kg"))
         s(self, "g", _positive("g", g, "m/s^2"))
@@ -200,6 +208,8 @@ class MultirotorParams:
             if (arr < 0).any():
                 raise ValueError(f"{name} must be non-negative [{unit}], got {arr.tolist()}")
             s(self, name, tuple(arr.tolist()))
+        s(self, "speed_limits", _speed_limits(speed_limits, self.speed_unit))
+        check_vehicle(self)  # UnitWarnings for a likely unit slip (millimetres, grams, g cm^2)
         self.__post_init__()
 
     def __post_init__(self):
@@ -235,6 +245,9 @@ class MultirotorParams:
             kernel = (gen.state_derivative_scalar, view, self._rigid)
         s(self, "_kernel", kernel + ((self.n,),))
         s(self, "_effects", _effects_data(self) if self.has_effects else None)
+        lim = self.speed_limits
+        # the squared-speed interval the plant clips commands to, (lo, hi) [unit^2], or None
+        s(self, "_u_limits", None if lim is None else (lim[0] ** 2, lim[1] ** 2))
 
     @property
     def n(self):
@@ -277,12 +290,30 @@ class MultirotorParams:
         sq = self.u_unit
         return {"m": "kg", "g": "m/s^2", "inertia": "kg m^2", "rotor_positions": "m", "rotor_spin": "1",
                 "kF": f"N/{sq}", "kM": f"N m/{sq}", "rotor_axes": "1", "speed_unit": "", "tau_m": "s",
-                "rotor_inertia": "kg m^2", "drag": "N/(m/s)^2", "rotor_drag": f"N/({self.speed_unit} m/s)"}[name]
+                "rotor_inertia": "kg m^2", "drag": "N/(m/s)^2", "rotor_drag": f"N/({self.speed_unit} m/s)",
+                "speed_limits": self.speed_unit}[name]
+
+    @property
+    def u_limits(self):
+        """The squared-speed interval the plant applies, (omega_min^2, omega_max^2) [unit^2];
+        (0, inf) without ``speed_limits``."""
+        return (0.0, math.inf) if self._u_limits is None else self._u_limits
 
     @property
     def multirotor(self):
-        """The parameters themselves (as for ``QuadParams.multirotor``)."""
+        """The vehicle as a plain ``MultirotorParams`` (itself; for a ``QuadParams`` the same
+        vehicle without the paper's field names, so that ``dataclasses.replace`` can set any field)."""
         return self
+
+    @property
+    def vehicle_key(self):
+        """The fields that define the vehicle, as a tuple: equal for the same vehicle whether it
+        was built as a ``QuadParams`` or a ``MultirotorParams``."""
+        return tuple(getattr(self, f.name) for f in fields(MultirotorParams) if f.init)
+
+    def same_vehicle(self, other):
+        """True if ``other`` is the same vehicle (every field of ``MultirotorParams`` equal)."""
+        return other is self or (isinstance(other, MultirotorParams) and other.vehicle_key == self.vehicle_key)
 
 
 class _Effects:
@@ -339,6 +370,16 @@ def _effects_data(p):
     return E
 
 
+def _speed_limits(value, unit):
+    if value is None:
+        return None
+    lim = _array("speed_limits", value, unit)
+    if lim.shape != (2,) or not 0 <= lim[0] < lim[1]:
+        raise ValueError(f"speed_limits must be a pair (omega_min, omega_max) [{unit}] with 0 <= omega_min < "
+                         f"omega_max, or None, got {value!r}")
+    return (float(lim[0]), float(lim[1]))
+
+
 def _inertia(value):
     I = _array("inertia", value, "kg m^2")
     if I.shape == (3,):
@@ -355,13 +396,26 @@ def _inertia(value):
     return (I + I.T) / 2
 
 
-@dataclass(frozen=True)
-class QuadParams:
-    """Parameters of the quadcopter model.
+_RPM_VEHICLE = SimpleNamespace(u_unit="rpm^2", speed_unit="rpm")  # what MultirotorParams.unit reads
+_QUAD_UNITS = {"m": "kg", "g": "m/s^2", "I11": "kg m^2", "I22": "kg m^2", "I33": "kg m^2", "L": "m",
+               "kF": "N/rpm^2", "kM": "N m/rpm^2"}
 
-    Every field must be positive and finite, and ``kF`` and ``kM`` must hold exactly four
-    values, one per motor in the book's numbering. The checks run in ``__init__``, so they
-    also run under ``dataclasses.replace``.
+
+def _derived():
+    return field(init=False, repr=False)
+
+
+@dataclass(frozen=True, init=False, repr=False)
+class QuadParams(MultirotorParams):
+    """The paper's "+" quadcopter, named by its Fig. 3 fields: a ``MultirotorParams`` itself.
+
+    A thin constructor: ``QuadParams(m, g, I11, I22, I33, L, kF, kM)`` is the "+" layout of the
+    Euler chapter (rotor 1 on -E_2, 2 on -E_1, 3 on +E_1, 4 on +E_2 at distance L, spins
+    (+1, -1, -1, +1), vertical axes, speeds in rpm), and every function of quadlib takes it as the
+    ``MultirotorParams`` it is, without conversion. Every field must be positive and finite, and
+    ``kF`` and ``kM`` must hold exactly four values, one per motor in the book's numbering. The
+    checks run in ``__init__``, so they also run under ``dataclasses.replace``, which sets the
+    fields below; to switch on an effect or ``speed_limits``, replace on ``params.multirotor``.
 
     Attributes
     ----------
@@ -388,10 +442,10 @@ class QuadParams:
     Examples
     --------
     >>> from dataclasses import replace
-    >>> from quadlib import PAPER_PARAMS
+    >>> from quadlib import PAPER_PARAMS, MultirotorParams
     >>> heavier = replace(PAPER_PARAMS, m=2.0)
-    >>> heavier.m, heavier.kF == PAPER_PARAMS.kF
-    (2.0, True)
+    >>> heavier.m, heavier.kF == PAPER_PARAMS.kF, isinstance(heavier, MultirotorParams)
+    (2.0, True, True)
     >>> replace(PAPER_PARAMS, L=-1.0)
     Traceback (most recent call last):
     ...
@@ -400,56 +454,74 @@ class QuadParams:
 
     m: float = _unit("kg", "Isogai et al., Fig. 3")
     g: float = _unit("m/s^2", "Isogai et al., Fig. 3")
+    inertia: tuple = _derived()
+    rotor_positions: tuple = _derived()
+    rotor_spin: tuple = _derived()
+    kF: tuple = _unit("N/rpm^2", "Isogai et al., after Eq. (24)")
+    kM: tuple = _unit("N m/rpm^2", "Isogai et al., after Eq. (25)")
+    rotor_axes: tuple = _derived()
+    speed_unit: str = _derived()
+    tau_m: float = _derived()
+    rotor_inertia: float = _derived()
+    drag: tuple = _derived()
+    rotor_drag: tuple = _derived()
+    speed_limits: tuple | None = _derived()
     I11: float = _unit("kg m^2", "Isogai et al., Fig. 3")
     I22: float = _unit("kg m^2", "Isogai et al., Fig. 3")
     I33: float = _unit("kg m^2", "Isogai et al., Fig. 3")
     L: float = _unit("m", "Isogai et al., Fig. 3")
-    kF: tuple = _unit("N/rpm^2", "Isogai et al., after Eq. (24)")
-    kM: tuple = _unit("N m/rpm^2", "Isogai et al., after Eq. (25)")
     _args: tuple = field(init=False, repr=False, compare=False)
     _multirotor: object = field(init=False, repr=False, compare=False)
 
-    def __post_init__(self):
-        for f in fields(self):
-            if not f.init:
-                continue
-            value = getattr(self, f.name)
-            unit = f.metadata["unit"]
-            if f.name in ("kF", "kM"):
-                try:
-                    values = tuple(value)
-                except TypeError:
-                    raise ValueError(f"{f.name} must hold four motor coefficients [{unit}], got {value!r}") from None
-                if len(values) != 4:
-                    raise ValueError(f"{f.name} must hold exactly four motor coefficients [{unit}], got {len(values)}")
-                checked = tuple(_positive(f"{f.name}[{i}]", v, unit) for i, v in enumerate(values))
-            else:
-                checked = _positive(f.name, value, unit)
-            object.__setattr__(self, f.name, checked)
-        check_arm(self.L)  # a UnitWarning for an arm given in millimetres
-        # The argument tail of every generated function, in derivations.symbols.PARAMS order.
+    def __init__(self, m, g, I11, I22, I33, L, kF, kM):
+        checked = {}
+        for name, value in (("m", m), ("g", g), ("I11", I11), ("I22", I22), ("I33", I33), ("L", L)):
+            checked[name] = _positive(name, value, _QUAD_UNITS[name])
+        for name, value in (("kF", kF), ("kM", kM)):
+            unit = _QUAD_UNITS[name]
+            try:
+                values = tuple(value)
+            except TypeError:
+                raise ValueError(f"{name} must hold four motor coefficients [{unit}], got {value!r}") from None
+            if len(values) != 4:
+                raise ValueError(f"{name} must hold exactly four motor coefficients [{unit}], got {len(values)}")
+            checked[name] = tuple(_positive(f"{name}[{i}]", v, unit) for i, v in enumerate(values))
+        for name in ("I11", "I22", "I33", "L"):
+            object.__setattr__(self, name, checked[name])
+        L = checked["L"]
+        super().__init__(checked["m"], checked["g"], (checked["I11"], checked["I22"], checked["I33"]),
+                         ((0.0, -L, 0.0), (-L, 0.0, 0.0), (L, 0.0, 0.0), (0.0, L, 0.0)), PLUS_SPIN,
+                         checked["kF"], checked["kM"])
+        # The argument tail of the paper's generated functions, in derivations.symbols.PARAMS order.
         object.__setattr__(self, "_args", (self.m, self.g, self.I11, self.I22, self.I33, self.L, *self.kF, *self.kM))
-        # The same vehicle as a MultirotorParams: the "+" layout of the Euler chapter.
-        L = self.L
-        object.__setattr__(self, "_multirotor", MultirotorParams(
-            self.m, self.g, (self.I11, self.I22, self.I33),
-            ((0.0, -L, 0.0), (-L, 0.0, 0.0), (L, 0.0, 0.0), (0.0, L, 0.0)), PLUS_SPIN, self.kF, self.kM,
-        ))
+        plain = MultirotorParams.__new__(MultirotorParams)  # the same vehicle as a plain MultirotorParams
+        for f in fields(MultirotorParams):
+            if hasattr(self, f.name):
+                object.__setattr__(plain, f.name, getattr(self, f.name))
+        object.__setattr__(self, "_multirotor", plain)
+
+    def __repr__(self):
+        inner = ", ".join(f"{k}={getattr(self, k)!r}" for k in ("m", "g", "I11", "I22", "I33", "L", "kF", "kM"))
+        return f"QuadParams({inner})"
 
     @property
     def multirotor(self):
-        """The same vehicle as a ``MultirotorParams`` (the "+" layout, vertical axes, rpm)."""
+        """The same vehicle as a plain ``MultirotorParams`` (so that ``dataclasses.replace`` can set
+        ``tau_m``, ``drag``, ``speed_limits``, ...); it shares every computed table with this one."""
         return self._multirotor
-
-    @property
-    def n(self):
-        """Number of rotors: 4."""
-        return 4
 
     @staticmethod
     def unit(name):
         """The unit of field ``name``, e.g. ``QuadParams.unit("kF") == "N/rpm^2"``."""
-        return {f.name: f.metadata["unit"] for f in fields(QuadParams) if f.init}[name]
+        if name in _QUAD_UNITS:
+            return _QUAD_UNITS[name]
+        return MultirotorParams.unit(_RPM_VEHICLE, name)
+
+
+# fields() lists the paper's names first, in Fig. 3's order (the Euler chapter's table follows it)
+QuadParams.__dataclass_fields__ = {k: QuadParams.__dataclass_fields__[k] for k in (
+    "m", "g", "I11", "I22", "I33", "L", "kF", "kM", *(k for k in QuadParams.__dataclass_fields__
+                                                     if k not in _QUAD_UNITS))}
 
 
 def _positive(name, value, unit, zero=False):
@@ -478,10 +550,18 @@ PAPER_PARAMS = QuadParams(
 )
 
 
-def as_params(params, name="params"):
-    """``params`` as a QuadParams or MultirotorParams: either itself, None (the paper's vehicle),
-    or a mapping of field overrides on ``PAPER_PARAMS`` (python-control passes its ``params`` dict
-    this way).
+def as_multirotor(params, name="params"):
+    """``params`` as the vehicle, a MultirotorParams: the conversion at quadlib's public boundary.
+
+    Parameters
+    ----------
+    params : MultirotorParams (QuadParams included), None or mapping
+        A vehicle is returned as it is (a ``QuadParams`` is one); None is the paper's vehicle,
+        ``PAPER_PARAMS``; a mapping (python-control passes its ``params`` dict this way)
+        overrides fields of ``PAPER_PARAMS``: its Fig. 3 names (``m``, ``L``, ``I11``, ...) and
+        any field of ``MultirotorParams`` (``tau_m``, ``drag``, ``speed_limits``, ...).
+    name : str, optional
+        The argument's name, for messages.
 
     Raises
     ------
@@ -490,16 +570,14 @@ def as_params(params, name="params"):
 
     Examples
     --------
-    >>> from quadlib import as_params
-    >>> as_params({"m": 2.0}).m
-    2.0
+    >>> from quadlib import as_multirotor
+    >>> as_multirotor({"m": 2.0}).m, as_multirotor({"tau_m": 0.05}).nx
+    (2.0, 16)
     """
-    if type(params) is QuadParams:
+    if isinstance(params, MultirotorParams):
         return params
     if params is None:
         return PAPER_PARAMS
-    if isinstance(params, (QuadParams, MultirotorParams)):
-        return params
     if isinstance(params, Mapping):
         if not params:
             return PAPER_PARAMS
@@ -514,16 +592,50 @@ def as_params(params, name="params"):
         except TypeError:  # still unhashable: build without the cache
             return _override(params)
     hint = " (linearize takes params first: linearize(params, x0, u0))" if hasattr(params, "shape") else ""
-    raise ValueError(f"{name} must be a QuadParams, a MultirotorParams or a mapping of its fields, "
+    raise ValueError(f"{name} must be a MultirotorParams (a QuadParams is one) or a mapping of its fields, "
                      f"got {type(params).__name__}{hint}")
 
 
+def vehicle_of(params, name="params"):
+    """``params`` itself when it is a vehicle, else ``as_multirotor(params)``: what quadlib's inner
+    functions call, so that a vehicle converted at the public boundary is not converted again."""
+    return params if isinstance(params, MultirotorParams) else as_multirotor(params, name)
+
+
+def vehicle_for(owner, params, what="traj"):
+    """The vehicle for an object built on ``owner`` (a trajectory): ``params``, or ``owner.params``
+    when ``params`` is None (the paper's vehicle when neither is given), converted once.
+
+    Raises
+    ------
+    ValueError
+        If ``owner`` carries a vehicle and an explicit ``params`` is another one.
+    """
+    own = getattr(owner, "params", None)
+    own = own if isinstance(own, MultirotorParams) else None
+    if params is None:
+        return as_multirotor(own)
+    p = as_multirotor(params)
+    if own is not None and not own.same_vehicle(p):
+        raise ValueError(f"{what} was built for another vehicle ({own.n} rotors, m = {own.m:g} kg) than params "
+                         f"({p.n} rotors, m = {p.m:g} kg): leave params out to use {what}.params, or build "
+                         f"{what} for params")
+    return p
+
+
+#: The former name of ``as_multirotor``; the same function.
+as_params = as_multirotor
+
+
 def _override(mapping):
-    names = {f.name for f in fields(QuadParams) if f.init}
-    unknown = sorted(set(mapping) - names)
+    quad = {f.name for f in fields(QuadParams) if f.init}
+    general = {f.name for f in fields(MultirotorParams) if f.init}
+    unknown = sorted(set(mapping) - quad - general)
     if unknown:
-        raise ValueError(f"params has unknown fields {unknown}; the fields are {sorted(names)}")
-    return replace(PAPER_PARAMS, **mapping)
+        raise ValueError(f"params has unknown fields {unknown}; the fields are {sorted(quad | general)}")
+    p = replace(PAPER_PARAMS, **{k: v for k, v in mapping.items() if k in quad})
+    rest = {k: v for k, v in mapping.items() if k not in quad}
+    return replace(p.multirotor, **rest) if rest else p
 
 
 def _hashable(value):
@@ -536,20 +648,6 @@ def _hashable(value):
 @lru_cache(maxsize=64)
 def _overridden(items):
     return _override(dict(items))
-
-
-def as_multirotor(params, name="params"):
-    """``params`` as a MultirotorParams: itself, a QuadParams's ``multirotor``, None (the paper's
-    vehicle) or a mapping of field overrides on ``PAPER_PARAMS`` (see ``as_params``)."""
-    if type(params) is MultirotorParams:
-        return params
-    if isinstance(params, MultirotorParams):
-        return params
-    if isinstance(params, Mapping) or params is None or isinstance(params, QuadParams):
-        return as_params(params, name)._multirotor
-    hint = " (linearize takes params first: linearize(params, x0, u0))" if hasattr(params, "shape") else ""
-    raise ValueError(f"{name} must be a MultirotorParams, a QuadParams or a mapping of its fields, "
-                     f"got {type(params).__name__}{hint}")
 
 
 class RotorLayout(tuple):

@@ -4,7 +4,7 @@
 import numpy as np
 
 from .kinematics import rotation_matrix
-from .params import PAPER_PARAMS, as_multirotor, rotor_layout
+from .params import PAPER_PARAMS, vehicle_of, rotor_layout
 
 __all__ = ["draw_vehicle", "animate_flight", "animation_html", "arm_length", "SPIN_COLOURS"]
 
@@ -26,7 +26,7 @@ def _rotor_circle(centre, B, radius, axis=(0.0, 0.0, 1.0), n=24):
 
 def arm_length(params):
     """The largest distance of a rotor hub from the centre of mass [m]: the drawing's length scale."""
-    return float(np.linalg.norm(as_multirotor(params).positions, axis=1).max())
+    return float(np.linalg.norm(vehicle_of(params).positions, axis=1).max())
 
 
 def draw_vehicle(ax, x, params=PAPER_PARAMS, scale=1.0):
@@ -47,7 +47,7 @@ def draw_vehicle(ax, x, params=PAPER_PARAMS, scale=1.0):
     artists : list
         The matplotlib artists drawn, so an animation can remove them.
     """
-    params = as_multirotor(params)
+    params = vehicle_of(params)
     x = np.asarray(x, dtype=float)
     B = rotation_matrix(*x[3:6])
     r = x[6:9]
@@ -96,7 +96,7 @@ def animate_flight(t, x, params=PAPER_PARAMS, *, frames=60, scale=3.0, interval=
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation
 
-    params = as_multirotor(params)
+    params = vehicle_of(params)
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
     times = np.linspace(t[0], t[-1], frames)

@@ -3,17 +3,17 @@
 """Batch integration ``simulate_batch`` with per-member status, and its result ``BatchResult``."""
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from . import _generated as gen
-from ._sim_common import SIMULATION_COS_THETA_MIN, STATE_NAMES, check_callback, check_span, refuse_effects
+from ._sim_common import SIMULATION_COS_THETA_MIN, STATE_NAMES, check_callback, check_span, refuse_effects, resolve_vehicle
 from ._validate import finite_array
 from ._warnings import check_angles, check_squared_speeds
-from .params import PAPER_PARAMS, MultirotorParams, QuadParams, as_multirotor
+from .params import MultirotorParams, as_multirotor
 
-__all__ = ["BatchResult", "simulate_batch", "RAN", "GROUND", "FAILED"]
+__all__ = ["BatchResult", "BatchSaturation", "simulate_batch", "RAN", "GROUND", "FAILED"]
 
 #: How often a step whose RK4 stages reach gimbal lock is halved before the member is stopped there.
 _REFINE_DEPTH = 6
@@ -49,6 +49,15 @@ class BatchResult:
     message : tuple of N str
         For each stopped member, what happened and when (member index, time, state
         component); ``""`` for members that ran to the end.
+    saturation : BatchSaturation
+        Per member and rotor, the fraction of its simulated time that the command sat at a
+        limit of the rotor speeds (``speed_limits``, or zero without them), ``fraction`` shape
+        (N, n), and the first time it did, ``first_time`` (N, n) [s], NaN where never; measured
+        on the command at the start of each step.
+    params : MultirotorParams or tuple of N of them
+        The vehicle(s) flown.
+    controller_params : MultirotorParams or None
+        The vehicle the feedback was built for (``u.params``), None if it carries none.
     """
 
     t: np.ndarray
@@ -58,6 +67,9 @@ class BatchResult:
     stop_time: np.ndarray
     cause: tuple
     message: tuple
+    saturation: object = None
+    params: object = field(default=None, repr=False)
+    controller_params: object = field(default=None, repr=False)
 
     @property
     def gimbal_lock(self):
@@ -70,13 +82,22 @@ class BatchResult:
         return "\n".join(m for m, s in zip(self.message, self.status) if s == FAILED)
 
 
+@dataclass(frozen=True)
+class BatchSaturation:
+    """``fraction`` (N, n) of each member's time at a rotor limit and ``first_time`` (N, n) [s] (NaN: never)."""
+
+    fraction: np.ndarray
+    first_time: np.ndarray
+
+
 def _batch_params(params, n):
-    """((rigid, W), per_member, n_rotors): the generated functions' rigid-body parameters and the
-    wrench matrix W, shape (6, n_rotors), stacked over the members if there is one set per member."""
-    if params is None or isinstance(params, (QuadParams, MultirotorParams, Mapping)):
-        p = as_multirotor(params)
+    """((rigid, W), per_member, n_rotors, plist): the generated functions' rigid-body parameters and
+    the wrench matrix W, shape (6, n_rotors), stacked over the members if there is one set per
+    member, and the vehicle(s). ``params`` is a vehicle (converted by the caller) or a sequence."""
+    if isinstance(params, MultirotorParams):
+        p = params
         refuse_effects(p, "simulate_batch")
-        return (p._rigid, p._wrench_matrix), False, p.n
+        return (p._rigid, p._wrench_matrix), False, p.n, p
     try:
         items = list(params)
     except TypeError:
@@ -98,10 +119,10 @@ def _batch_params(params, n):
     if len(rotors) != 1:
         raise ValueError(f"params must all have the same number of rotors, got {sorted(rotors)}")
     rigid = tuple(np.array(col) for col in zip(*(p._rigid for p in plist)))
-    return (rigid, np.stack([p._wrench_matrix for p in plist])), True, rotors.pop()
+    return (rigid, np.stack([p._wrench_matrix for p in plist])), True, rotors.pop(), tuple(plist)
 
 
-def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=None, stop_at_ground=False):
+def simulate_batch(x0, u, t_span, params=None, *, dt=1e-3, save_every=None, stop_at_ground=False):
     """Integrate N initial states at once with fixed-step classical Runge-Kutta (RK4).
 
     Each step evaluates the vectorised state equation four times for the whole batch, which is
@@ -116,13 +137,15 @@ def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=No
     x0 : array_like, shape (N, 12)
         Initial states.
     u : array_like, shape (n,) or (N, n), or callable
-        Constant squared motor speeds [rpm^2] of the n rotors, shared or one row per member, or
+        Constant squared motor speeds [unit^2] of the n rotors, shared or one row per member, or
         a static feedback ``u(t, X) -> (N, n)`` evaluated on the whole batch X, shape (N, 12)
         (members that have stopped are passed at their frozen state; their rows are ignored).
     t_span : (float, float)
         Start and end time [s]; the step is shortened so that it divides the span.
-    params : QuadParams or mapping, or sequence of N of them, optional
+    params : MultirotorParams or mapping, or sequence of N of them, optional
         One vehicle for all members, or one per member (Monte Carlo over mass or inertia).
+        Default: the vehicle the feedback was built for, ``u.params``, else ``PAPER_PARAMS``; a
+        vehicle with ``speed_limits`` has every command clipped to them by the plant.
     dt : float, optional
         Largest step [s]; default 1e-3.
     save_every : int, optional
@@ -160,7 +183,7 @@ def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=No
     with the time and cause of each stop:
 
     >>> from quadlib import lqr_hover
-    >>> ctrl = lqr_hover(rpm_limits=(3000.0, 5500.0))
+    >>> ctrl = lqr_hover(speed_limits=(3000.0, 5500.0))
     >>> theta0, rate0 = np.meshgrid(np.radians([-80.0, 0.0, 50.0]), [-8.0, 0.0, 10.0])
     >>> X0 = np.tile(ctrl.x_ref, (theta0.size, 1))
     >>> X0[:, 4], X0[:, 1] = theta0.ravel(), rate0.ravel()
@@ -173,14 +196,19 @@ def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=No
     member 0: gimbal lock at t = 0.0
     >>> recovered = (res.status == 0) & (np.abs(res.x[-1, :, 6:9] - ctrl.x_ref[6:9]).max(axis=1) < 0.01)
     """
-    if params is None or isinstance(params, (QuadParams, MultirotorParams, Mapping)):
+    own = None
+    if params is None or isinstance(params, (MultirotorParams, Mapping)):
+        params, own = resolve_vehicle(u, params)  # the one conversion of the vehicle
         refuse_effects(params, "simulate_batch")  # before the shape check, whose message would mislead
     x = finite_array("x0", x0)
     if x.ndim != 2 or x.shape[1] != 12:
         raise ValueError(f"x0 must have shape (N, 12), got shape {x.shape}")
     N = x.shape[0]
     check_angles("x0", x[:, 3:6])
-    args, per_member, nu = _batch_params(params, N)
+    args, per_member, nu, vehicles = _batch_params(params, N)
+    plist = vehicles if per_member else (vehicles,)
+    limited = any(p.speed_limits is not None for p in plist)
+    lims = np.array([p.u_limits for p in plist])  # (1 or N, 2) [unit^2]
     if getattr(u, "n_states", 0):
         raise ValueError("simulate_batch takes static inputs only; use simulate for a controller with states")
     if callable(u):
@@ -190,9 +218,9 @@ def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=No
         u_const = finite_array("u", u)
         if u_const.shape not in ((nu,), (N, nu)):
             raise ValueError(f"u must have shape ({nu},) or ({N}, {nu}), got shape {u_const.shape}")
-        if (u_const < 0).any():
-            raise ValueError("u holds squared motor speeds [rpm^2] and must be non-negative")
-        check_squared_speeds("u", u_const, None if per_member else params)
+        if not limited and (u_const < 0).any():
+            raise ValueError(f"u holds squared motor speeds [{plist[0].u_unit}] and must be non-negative")
+        check_squared_speeds("u", np.maximum(u_const, 0.0), None if per_member else vehicles)
         feedback = None
     (t0, tf), _ = check_span(t_span, None)
     if not isinstance(dt, (int, float, np.floating, np.integer)) or not (np.isfinite(dt) and dt > 0):
@@ -201,16 +229,22 @@ def simulate_batch(x0, u, t_span, params=PAPER_PARAMS, *, dt=1e-3, save_every=No
     h = (tf - t0) / n
     if save_every is not None and (int(save_every) != save_every or save_every < 1):
         raise ValueError(f"save_every must be a positive integer, got {save_every!r}")
-    return _Batch(x, feedback, u_const, args, per_member, nu, stop_at_ground).run(t0, h, n, save_every)
+    batch = _Batch(x, feedback, u_const, args, per_member, nu, stop_at_ground, lims, limited)
+    res = batch.run(t0, h, n, save_every)
+    return replace(res, params=vehicles, controller_params=own)
 
 
 class _Batch:
     """The RK4 loop of ``simulate_batch`` with its per-member bookkeeping."""
 
-    def __init__(self, x, feedback, u_const, args, per_member, nu, stop_at_ground):
+    def __init__(self, x, feedback, u_const, args, per_member, nu, stop_at_ground, lims, limited):
         self.x, self.feedback, self.u_const, self.args = x.copy(), feedback, u_const, args
         self.per_member, self.nu, self.stop_at_ground = per_member, nu, stop_at_ground
+        self.lo, self.hi, self.limited = lims[:, 0:1], lims[:, 1:2], limited  # (1 or N, 1) [unit^2]
         N = x.shape[0]
+        self.sat_time = np.zeros((N, nu))  # time [s] each member's rotors spent at a limit
+        self.sat_first = np.full((N, nu), np.nan)
+        self.record = False  # set for the first stage of each step, whose command is recorded
         self.status = np.zeros(N, dtype=int)
         self.crash_time = np.full(N, np.nan)
         self.stop_time = np.full(N, np.nan)
@@ -240,19 +274,30 @@ class _Batch:
             U = np.broadcast_to(out, (idx.size, self.nu))
         if np.isfinite(U).all():
             bad = None
-            if U.min() < 0:
+            if U.min() < 0 and not self.limited:
                 self._negative(t, U, idx)
         else:
             bad = ~np.isfinite(U).all(axis=1)
             for i in idx[bad]:
                 self.bad_input_time.setdefault(int(i), t)
-            if (U[~bad] < 0).any():
+            if (U[~bad] < 0).any() and not self.limited:
                 self._negative(t, np.where(bad[:, None], 0.0, U), idx)
             U = np.where(bad[:, None], 0.0, U)
         if self.first_output:
             self.first_output = False
-            check_squared_speeds("u(t, X)", U if bad is None else U[~bad], None)
+            check_squared_speeds("u(t, X)", np.maximum(U if bad is None else U[~bad], 0.0), None)
         return U, bad
+
+    def _limits(self, U, idx):
+        """U clipped to the members' rotor limits, and the record of which rotors sat at one."""
+        if self.lo.shape[0] == 1:  # one vehicle: scalar limits keep a shared input 1-D (see _f)
+            lo, hi = float(self.lo[0, 0]), float(self.hi[0, 0])
+        else:
+            lo, hi = self.lo[idx], self.hi[idx]
+        if self.record:
+            tol = 1e-12 * np.maximum(np.where(np.isfinite(hi), hi, 0.0), np.abs(U).max(axis=-1, keepdims=True))
+            self.sat_mask = np.broadcast_to((U <= lo + tol) | (U >= hi - tol), (idx.size, self.nu))
+        return np.clip(U, lo, hi) if self.limited else U
 
     def _negative(self, t, U, idx):
         j = int(np.nonzero((U < 0).any(axis=1))[0][0])
@@ -261,6 +306,9 @@ class _Batch:
 
     def _f(self, t, xs, idx):
         U, bad = self._inputs(t, xs, idx)
+        # a shared input stays 1-D: U @ W.T then takes numpy's own loop, without the fused multiply-adds of
+        # BLAS, so that hover torques cancel exactly (see MultirotorParams)
+        U = self._limits(U, idx)
         rigid, W = self.args
         with np.errstate(all="ignore"):
             if self.per_member:
@@ -282,7 +330,9 @@ class _Batch:
         bad = np.zeros(idx.size, dtype=bool)
         with np.errstate(all="ignore"):
             c0 = np.cos(xs[:, 4])
+            self.record = True
             k1, b1 = self._f(t, xs, idx)
+            self.record = False
             x2 = xs + 0.5 * hh * k1
             k2, b2 = self._f(th(0.5), x2, idx)
             x3 = xs + 0.5 * hh * k2
@@ -397,6 +447,11 @@ class _Batch:
             if act.size:
                 old = x[act] if act.size < N else x
                 new, bad_u, lock = self._rk4(tk, old, act, h)
+                mask = self.sat_mask  # the rotors at a limit at the step's start (before any refinement)
+                self.sat_time[act] += h * mask
+                first = mask & np.isnan(self.sat_first[act])
+                if first.any():
+                    self.sat_first[act] = np.where(first, tk, self.sat_first[act])
                 if bad_u.any() or lock.any() or not np.isfinite(new).all():
                     stopped = self._fail(tk, h, act, old, new, bad_u, lock)
                 else:
@@ -417,5 +472,8 @@ class _Batch:
                 xs.append(x.copy())
         tf = t0 + n * h
         self.stop_time[self.status == RAN] = tf
+        span = np.maximum(self.stop_time - t0, 1e-300)[:, None]
+        sat = BatchSaturation(np.clip(self.sat_time / span, 0.0, 1.0), self.sat_first)
         return BatchResult(t=np.array(ts), x=np.stack(xs), status=self.status, crash_time=self.crash_time,
-                           stop_time=self.stop_time, cause=tuple(self.cause), message=tuple(self.message))
+                           stop_time=self.stop_time, cause=tuple(self.cause), message=tuple(self.message),
+                           saturation=sat)

@@ -2,7 +2,7 @@
 # a controller with internal states, or a sampled-data controller held between samples.
 """The adaptive Euler-angle integrator ``simulate`` and its result ``SimulationResult``."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -10,6 +10,8 @@ from scipy.integrate import solve_ivp
 from ._sim_common import (
     HINT,
     SIMULATION_COS_THETA_MIN,
+    CommandLog,
+    Saturation,
     check_callback,
     check_method,
     check_span,
@@ -20,12 +22,13 @@ from ._sim_common import (
     gimbal_near,
     ground,
     input_function,
+    resolve_vehicle,
     wind_function,
 )
 from ._warnings import check_squared_speeds
 from .kinematics import body_rates
 from .model import GimbalLockError, state_derivative
-from .params import PAPER_PARAMS, as_multirotor, as_params
+from .params import vehicle_of
 
 __all__ = ["SimulationResult", "simulate"]
 
@@ -51,6 +54,15 @@ class SimulationResult:
         Number of right-hand-side evaluations.
     z : ndarray, shape (N, n) or None
         States of a dynamic controller (for example LQR integrators), if one was simulated.
+    params : MultirotorParams
+        The vehicle flown.
+    controller_params : MultirotorParams or None
+        The vehicle the controller (or trajectory) was built for, ``u.params``; None if it
+        carries none. It differs from ``params`` only where an explicit ``params`` was passed
+        (a robustness study): see ``vehicle_mismatch``.
+    saturation : Saturation
+        Per rotor, the fraction of the time its command sat at a limit of the vehicle's rotor
+        speeds (``speed_limits``, or zero without them) and the first time it did.
     """
 
     t: np.ndarray
@@ -60,6 +72,14 @@ class SimulationResult:
     message: str
     nfev: int
     z: np.ndarray | None = None
+    params: object = field(default=None, repr=False)
+    controller_params: object = field(default=None, repr=False)
+    saturation: Saturation | None = None
+
+    @property
+    def vehicle_mismatch(self):
+        """True when the controller was built for another vehicle than the one flown."""
+        return self.controller_params is not None and not self.params.same_vehicle(self.controller_params)
 
     @property
     def rates(self):
@@ -107,7 +127,7 @@ class SimulationResult:
         return body_rates(self.x[:, :12])
 
 
-def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", rtol=1e-9, atol=1e-9,
+def simulate(x0, u, t_span, params=None, *, t_eval=None, method="RK45", rtol=1e-9, atol=1e-9,
              stop_at_ground=False, sample_time=None, wind=None):
     """Integrate the 12-state Euler-angle model with ``scipy.integrate.solve_ivp``.
 
@@ -118,15 +138,19 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
         dr1, dr2, dr3 [m/s])``, followed by the n rotor speeds when ``params`` has motor lag
         (``params.nx = 12 + n``; ``hover_state(params=params)`` makes one).
     u : array_like, shape (n,), or callable, or dynamic controller
-        Squared motor speeds [rpm^2], either constant or a function ``u(t, x) -> (n,)`` such as
+        Squared motor speeds [unit^2 of the vehicle's ``speed_unit``], either constant or a function ``u(t, x) -> (n,)`` such as
         a controller; it receives the whole state, shape (nx,). Values must be finite and non-negative. An object with ``n_states > 0``
         and methods ``output(t, x, z)`` and ``update(t, x, z)`` (a controller with internal
         state z, such as ``lqr_hover(integral=True)``) is integrated together with x, from z = 0.
     t_span : (float, float)
         Start and end time [s], with ``tf > t0``.
-    params : QuadParams, MultirotorParams or mapping, optional
-        Vehicle parameters; default ``PAPER_PARAMS``. A ``MultirotorParams`` may switch on the
-        effects the paper neglects (motor lag, rotor inertia, drag).
+    params : MultirotorParams or mapping, optional
+        The vehicle flown. Default: the vehicle the controller was built for, ``u.params``
+        (``lqr_hover(CRAZYFLIE_PARAMS)`` flies the Crazyflie), else ``PAPER_PARAMS``. An explicit
+        vehicle that differs from ``u.params`` is flown as given (a robustness study) and the
+        result records both (``params``, ``controller_params``). A ``MultirotorParams`` may
+        switch on the effects the paper neglects (motor lag, rotor inertia, drag) and
+        ``speed_limits``, which the plant applies to every command.
     t_eval : array_like, shape (M,), optional
         Times [s] at which to store the solution; default: the solver's own steps.
     method : str, optional
@@ -142,7 +166,11 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
         are still located inside the intervals. A controller with internal states updates them
         at the samples, ``z_{k+1} = z_k + Ts * update(t_k, x_k, z_k)`` (forward Euler, as a
         digital controller computes its integrators); ``z`` then holds the value in use.
-        Default: ``u`` is evaluated wherever the solver asks, in continuous time.
+        Default: ``u`` is evaluated wherever the solver asks, in continuous time. A callback
+        that is not a function of (t, x) alone, such as one adding random sensor noise, must
+        be run with a ``sample_time``: in continuous time the adaptive solver sees a
+        right-hand side that changes between its evaluations, rejects step after step and
+        may take hundreds of thousands of evaluations for one second.
     wind : array_like, shape (3,), or callable, optional
         Wind velocity in the stationary frame [m/s]: a constant vector or a function
         ``wind(t) -> (3,)``. It acts through the airspeed, on parameters with ``drag`` or
@@ -151,7 +179,8 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
     Returns
     -------
     SimulationResult
-        With ``t`` (N,), ``x`` (N, nx), named views, ``crash_time``, ``status``, ``message``.
+        With ``t`` (N,), ``x`` (N, nx), named views, ``crash_time``, ``status``, ``message``,
+        the vehicles (``params``, ``controller_params``) and ``saturation``.
 
     Raises
     ------
@@ -191,7 +220,7 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
     >>> bool(abs(res.phi[-1]) < 1e-3)
     True
     """
-    params = as_params(params)
+    params, own = resolve_vehicle(u, params)  # the one conversion of the vehicle along this call
     x0 = check_x0(x0, params)
     t_span, t_eval = check_span(t_span, t_eval)
     check_tolerances(rtol, atol)
@@ -199,10 +228,12 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
     nz = int(getattr(u, "n_states", 0) or 0)
     solver = dict(method=method, rtol=rtol, atol=atol, stop_at_ground=stop_at_ground, wind=wind_function(wind),
                   nx=x0.size)
+    log = CommandLog()
     if sample_time is not None:
-        return _simulate_sampled(x0, u, nz, t_span, params, t_eval, _check_sample_time(sample_time), solver)
+        res = _simulate_sampled(x0, u, nz, t_span, params, t_eval, _check_sample_time(sample_time), solver, log)
+        return _finish(res, params, own, log, t_span[0])
     if nz:
-        return _simulate_dynamic(x0, u, nz, t_span, params, t_eval, solver)
+        return _finish(_simulate_dynamic(x0, u, nz, t_span, params, t_eval, solver, log), params, own, log, t_span[0])
     u_of, u_const = input_function(u, params)
     wind_of = solver["wind"]
 
@@ -211,12 +242,21 @@ def simulate(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", 
             w = None if wind_of is None else wind_of(t)
             if u_const is not None:
                 return state_derivative(t, x, u_const, params, w)
-            return state_derivative(t, x, u_of(t, x), params, w)
+            uu = u_of(t, x)
+            log.add(t, uu)
+            return state_derivative(t, x, uu, params, w)
         except GimbalLockError as err:
             raise GimbalLockError(f"the trajectory reaches gimbal lock near t = {t:.6g} s ({err}); {HINT}",
                                  t=t) from None
 
-    return _result(_solve(rhs, t_span, x0, t_eval, solver), 0, x0.size)
+    res = _result(_solve(rhs, t_span, x0, t_eval, solver), 0, x0.size)
+    return _finish(res, params, own, log, t_span[0], u_const)
+
+
+def _finish(res, params, own, log, t0, u_const=None):
+    """The result with its vehicles and its saturation report."""
+    end = float(res.t[-1]) if res.t.size else t0
+    return replace(res, params=params, controller_params=own, saturation=log.saturation(params, t0, end, u_const))
 
 
 def _check_sample_time(sample_time):
@@ -239,20 +279,22 @@ def _check_dynamic(ctrl):
         check_callback(f"u.{name}", method, 3, f"{name}(t, x, z)")
 
 
-def _simulate_dynamic(x0, ctrl, nz, t_span, params, t_eval, solver):
+def _simulate_dynamic(x0, ctrl, nz, t_span, params, t_eval, solver, log):
     """simulate() for a controller with nz internal states: integrate y = (x, z)."""
     _check_dynamic(ctrl)
     first = []
-    mp = as_multirotor(params)
+    mp = vehicle_of(params)
     nx, wind_of = solver["nx"], solver["wind"]
 
     def rhs(t, y):
         x, z = y[:nx], y[nx:]
         try:
-            uu = check_u_value(f"the controller output at t = {t:.6g} s", ctrl.output(t, x, z), mp.n, mp.speed_unit)
+            uu = check_u_value(f"the controller output at t = {t:.6g} s", ctrl.output(t, x, z), mp.n, mp.speed_unit,
+                               mp.speed_limits is not None)
+            log.add(t, uu)
             if not first:
                 first.append(True)
-                check_squared_speeds("the controller output", uu, params)
+                check_squared_speeds("the controller output", np.maximum(uu, 0.0), mp)
             dx = state_derivative(t, x, uu, params, None if wind_of is None else wind_of(t))
         except GimbalLockError as err:
             raise GimbalLockError(f"the trajectory reaches gimbal lock near t = {t:.6g} s ({err}); {HINT}",
@@ -262,13 +304,13 @@ def _simulate_dynamic(x0, ctrl, nz, t_span, params, t_eval, solver):
     return _result(_solve(rhs, t_span, np.concatenate([x0, np.zeros(nz)]), t_eval, solver), nz, nx)
 
 
-def _simulate_sampled(x0, u, nz, t_span, params, t_eval, ts, solver):
+def _simulate_sampled(x0, u, nz, t_span, params, t_eval, ts, solver, log):
     """simulate() with u evaluated at t0 + k ts and held: one solve_ivp per sample interval."""
     t0, tf = t_span
     n = max(1, int(np.ceil((tf - t0) / ts - 1e-9)))
     edges = np.minimum(t0 + ts * np.arange(n + 1), tf)
     edges[-1] = tf
-    mp = as_multirotor(params)
+    mp = vehicle_of(params)
     nx = solver["nx"]
     if nz:
         _check_dynamic(u)
@@ -281,11 +323,13 @@ def _simulate_sampled(x0, u, nz, t_span, params, t_eval, ts, solver):
     for k in range(n):
         a, b = float(edges[k]), float(edges[k + 1])
         if nz:
-            uk = check_u_value(f"the controller output at t = {a:.6g} s", u.output(a, x, z), mp.n, mp.speed_unit)
+            uk = check_u_value(f"the controller output at t = {a:.6g} s", u.output(a, x, z), mp.n, mp.speed_unit,
+                               mp.speed_limits is not None)
             if k == 0:
-                check_squared_speeds("the controller output", uk, params)
+                check_squared_speeds("the controller output", np.maximum(uk, 0.0), mp)
         else:
             uk = u_const if u_const is not None else u_of(a, x)
+        log.add(a, uk)
 
         def rhs(t, y, uk=uk):
             return _plant(t, y, uk, params, solver["wind"])

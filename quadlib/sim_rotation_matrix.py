@@ -2,18 +2,26 @@
 # no gimbal lock; Euler angles are derived from B afterwards.
 """The rotation-matrix integrator ``simulate_rotation_matrix`` and its result."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import _generated as gen
-from ._sim_common import check_method, check_span, check_tolerances, check_u_value, input_function, refuse_effects
+from ._sim_common import (
+    CommandLog,
+    check_method,
+    check_span,
+    check_tolerances,
+    check_u_value,
+    input_function,
+    refuse_effects,
+    resolve_vehicle,
+)
 from ._validate import finite_array
 from ._warnings import check_angles
 from .kinematics import body_rates, euler_angles, rate_matrix, rotation_matrix
 from .model import COS_THETA_MIN, GimbalLockError
-from .params import PAPER_PARAMS, as_multirotor
 
 __all__ = ["RotationMatrixResult", "simulate_rotation_matrix"]
 
@@ -34,7 +42,7 @@ class RotationMatrixResult:
         Position [m].
     v : ndarray, shape (N, 3)
         Velocity [m/s].
-    crash_time, status, message, nfev
+    crash_time, status, message, nfev, params, controller_params, saturation
         As in ``SimulationResult``.
     """
 
@@ -47,6 +55,14 @@ class RotationMatrixResult:
     status: int
     message: str
     nfev: int
+    params: object = field(default=None, repr=False)
+    controller_params: object = field(default=None, repr=False)
+    saturation: object = None
+
+    @property
+    def vehicle_mismatch(self):
+        """True when the controller was built for another vehicle than the one flown."""
+        return self.controller_params is not None and not self.params.same_vehicle(self.controller_params)
 
     @property
     def angles(self):
@@ -82,7 +98,7 @@ def _to_euler_state(R, Omega, r, v):
     return np.concatenate([rates, angles, r, v], axis=-1)
 
 
-def simulate_rotation_matrix(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, method="RK45", rtol=1e-9,
+def simulate_rotation_matrix(x0, u, t_span, params=None, *, t_eval=None, method="RK45", rtol=1e-9,
                              atol=1e-9, stop_at_ground=False):
     """Integrate the same physics with a rotation matrix instead of Euler angles: no gimbal lock.
 
@@ -114,6 +130,7 @@ def simulate_rotation_matrix(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None,
     >>> bool(np.allclose(res.r[-1], [0, 0, 3], atol=1e-9))
     True
     """
+    params, own = resolve_vehicle(u, params)  # the one conversion of the vehicle along this call
     refuse_effects(params, "simulate_rotation_matrix")  # before the shape check, whose message would mislead
     x0 = finite_array("x0", x0)
     if x0.shape != (12,):
@@ -121,8 +138,9 @@ def simulate_rotation_matrix(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None,
     check_angles("x0", x0[3:6])
     if getattr(u, "n_states", 0):
         raise ValueError("simulate_rotation_matrix takes static inputs only; use simulate for a controller with states")
-    params = as_multirotor(params)
     u_of, u_const = input_function(u, params)
+    limits = params._u_limits
+    log = CommandLog()
     se3 = getattr(u, "control_se3", None) if callable(getattr(u, "control_se3", None)) else None
     t_span, t_eval = check_span(t_span, t_eval)
     check_tolerances(rtol, atol)
@@ -139,7 +157,11 @@ def simulate_rotation_matrix(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None,
             uu = u_const
         else:
             uu = u_of(t, _to_euler_state(R, w, y[12:15], y[15:18])) if se3 is None else check_u_value(
-                f"u.control_se3 at t = {t:.6g} s", se3(t, R, w, y[12:15], y[15:18]), params.n, params.speed_unit)
+                f"u.control_se3 at t = {t:.6g} s", se3(t, R, w, y[12:15], y[15:18]), params.n, params.speed_unit,
+                limits is not None)
+            log.add(t, uu)
+        if limits is not None:  # the plant applies the command clipped to the rotor limits
+            uu = np.clip(uu, limits[0], limits[1])
         W = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
         dR = R @ W
         wrench = alloc @ uu
@@ -163,5 +185,6 @@ def simulate_rotation_matrix(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None,
         t_out, Y = np.append(t_out, crash), np.vstack([Y, sol.y_events[0][0]])
     return RotationMatrixResult(
         t=t_out, R=Y[:, :9].reshape(-1, 3, 3), Omega=Y[:, 9:12], r=Y[:, 12:15], v=Y[:, 15:18],
-        crash_time=crash, status=sol.status, message=sol.message, nfev=sol.nfev,
+        crash_time=crash, status=sol.status, message=sol.message, nfev=sol.nfev, params=params,
+        controller_params=own, saturation=log.saturation(params, t_span[0], float(t_out[-1]), u_const),
     )

@@ -9,7 +9,7 @@ from scipy.interpolate import CubicSpline
 from ._sim_common import HINT, check_span, check_tolerances, check_x0, gimbal_cross, gimbal_near, input_function, refuse_effects
 from .kinematics import rotation_matrix
 from .model import GimbalLockError, drift, input_matrix
-from .params import PAPER_PARAMS, as_multirotor, as_params
+from .params import PAPER_PARAMS, vehicle_of
 from .sim_ivp import SimulationResult
 
 __all__ = ["simulate_two_stage"]
@@ -47,7 +47,7 @@ def simulate_two_stage(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, rtol=
     """
     refuse_effects(params, "simulate_two_stage")  # before the shape check, whose message would mislead
     x0 = check_x0(x0)
-    params = as_params(params)
+    params = vehicle_of(params)
     _, u = input_function(u, params)
     if u is None:
         raise ValueError("u must be a constant array of shape (n,) for the two-stage method")
@@ -63,7 +63,7 @@ def simulate_two_stage(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, rtol=
         raise GimbalLockError(f"stage 1 stopped at t = {s1.t[-1]:.6g} s: gimbal lock or failure; {HINT}",
                              t=s1.t[-1])
     angles = CubicSpline(s1.t, s1.y[3:6], axis=1)
-    force = as_multirotor(params)._allocation[:3] @ u  # body force [N]
+    force = vehicle_of(params)._allocation[:3] @ u  # body force [N]
 
     def translation(t, y):
         B = rotation_matrix(*angles(t))

@@ -4,7 +4,8 @@
 """Simulation of the quadcopter model (paper Sec. 4): every integrator of quadlib."""
 
 from . import _sim_common
-from .sim_batch import BatchResult, simulate_batch
+from ._sim_common import Saturation
+from .sim_batch import BatchResult, BatchSaturation, simulate_batch
 from .sim_ivp import SimulationResult, simulate
 from .sim_rotation_matrix import RotationMatrixResult, simulate_rotation_matrix
 from .sim_two_stage import simulate_two_stage
@@ -34,6 +35,8 @@ __all__ = [
     "SimulationResult",
     "RotationMatrixResult",
     "BatchResult",
+    "Saturation",
+    "BatchSaturation",
     "simulate",
     "simulate_rotation_matrix",
     "simulate_batch",

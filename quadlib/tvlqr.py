@@ -12,7 +12,7 @@ from .allocation import hover_input
 from .control import bryson_weights, check_weights
 from .flatness import flat_state
 from .model import linearize
-from .params import PAPER_PARAMS, as_multirotor
+from .params import vehicle_for
 
 __all__ = ["TrackingLQR", "tvlqr_tracking"]
 
@@ -67,7 +67,7 @@ class TrackingLQR:
         return np.maximum(u_d - self.gain(t) @ e, 0.0)
 
 
-def tvlqr_tracking(traj, params=PAPER_PARAMS, Q=None, R=None, *, t_span=None, dt=0.01, P_final=None):
+def tvlqr_tracking(traj, params=None, Q=None, R=None, *, t_span=None, dt=0.01, P_final=None):
     """A time-varying LQR that tracks a flat trajectory, from the generated Jacobians at its flat state.
 
     Along the reference (x_d(t), u_d(t)) = ``flat_state(traj(t))`` the error e = x - x_d obeys
@@ -81,7 +81,9 @@ def tvlqr_tracking(traj, params=PAPER_PARAMS, Q=None, R=None, *, t_span=None, dt
     ----------
     traj : callable
         ``traj(t)`` returns a flat sample; a ``minimum_snap`` trajectory gives its own time span.
-    params : MultirotorParams, QuadParams or mapping, optional
+    params : MultirotorParams or mapping, optional
+        The vehicle; default ``traj.params`` when the trajectory carries one, else
+        ``PAPER_PARAMS``. The controller carries it as ``.params``.
     Q : array_like, shape (12, 12), optional
         State weight, default Bryson's rule (``bryson_weights``).
     R : array_like, shape (n, n), optional
@@ -109,7 +111,7 @@ def tvlqr_tracking(traj, params=PAPER_PARAMS, Q=None, R=None, *, t_span=None, dt
     ----------
     Anderson and Moore, *Optimal Control: Linear Quadratic Methods* (1990), Ch. 3 (finite-horizon LQR).
     """
-    p = as_multirotor(params)
+    params = p = vehicle_for(traj, params)
     if p.has_effects:
         raise ValueError(
             "tvlqr_tracking designs along the flatness map of the paper's model: pass parameters without "
@@ -136,6 +138,14 @@ def tvlqr_tracking(traj, params=PAPER_PARAMS, Q=None, R=None, *, t_span=None, dt
                              "beyond what the rotors can do")
         return linearize(p, x_d, u_d)
 
+    n_grid = max(int(np.ceil((tf - t0) / dt)), 1) + 1
+    grid = np.linspace(t0, tf, n_grid)
+    for t in grid:  # forward in time, so that an infeasible input is reported where it first occurs
+        u_d = flat_state(traj(t), p)[1]
+        if u_d.min() < 0:
+            raise ValueError(f"traj asks for a negative squared rotor speed at t = {t:.6g} s (rotor "
+                             f"{int(np.argmin(u_d))}, first on the {dt:g} s grid from t0 = {t0:.6g} s): "
+                             "beyond what the rotors can do")
     A_f, B_f = AB(tf)
     if P_final is None:
         P_f = solve_continuous_are(A_f, B_f @ D, Q, D @ R @ D)
@@ -151,8 +161,6 @@ def tvlqr_tracking(traj, params=PAPER_PARAMS, Q=None, R=None, *, t_span=None, dt
         dP = A.T @ P + P @ A - P @ Bv @ R_v_inv @ Bv.T @ P + Q
         return ((dP + dP.T) / 2).ravel()
 
-    n_grid = max(int(np.ceil((tf - t0) / dt)), 1) + 1
-    grid = np.linspace(t0, tf, n_grid)
     sol = solve_ivp(riccati, (0.0, tf - t0), P_f.ravel(), t_eval=(tf - grid)[::-1], rtol=1e-8, atol=1e-8)
     if sol.status < 0:
         raise ValueError(f"the Riccati equation could not be integrated: {sol.message}")

@@ -5,7 +5,7 @@ import numpy as np
 
 from ._validate import finite_array
 from .model import hover_input
-from .params import PAPER_PARAMS, as_multirotor, as_params
+from .params import PAPER_PARAMS, vehicle_of
 
 __all__ = [
     "BRYSON_MAX_DEVIATION",
@@ -44,8 +44,8 @@ def bryson_weights(params=PAPER_PARAMS, integral=False):
     Q : ndarray, shape (nx, nx), or (nx + 4, nx + 4) with ``integral``; nx = 12 or 12 + n
     R : ndarray, shape (n, n)
     """
-    p = as_params(params)
-    lag = np.zeros(as_multirotor(p).nx - 12)
+    p = vehicle_of(params)
+    lag = np.zeros(vehicle_of(p).nx - 12)
     weights = np.r_[1.0 / BRYSON_MAX_DEVIATION**2, lag]
     if integral:
         weights = np.r_[weights, 1.0 / BRYSON_MAX_INTEGRAL**2]

@@ -157,7 +157,7 @@ def test_motor_offset_with_a_plain_function_and_clipping():
     constant = simulate(PAPER_X0, out, (0.0, 0.1), rtol=1e-12, atol=1e-12)  # the offset input is constant here
     assert res.status == 0 and res.t[-1] == 0.1
     np.testing.assert_allclose(res.x[-1], constant.x[-1], rtol=0, atol=1e-12)
-    with pytest.raises(ValueError, match="rpm_offset must hold one motor speed offset"):
+    with pytest.raises(ValueError, match="speed_offset must hold one rotor speed offset"):
         MotorOffset(lambda t, x: u0, (0.0, 10.0))
     with pytest.raises(ValueError, match="controller must be"):
         MotorOffset(3.0)

@@ -1,5 +1,4 @@
 """The general multirotor: MultirotorParams, frames, allocation and hover, against independent routes.
-
 The independent route is tests/reference.py, a Newton-Euler model on SO(3) written without
 quadlib or derivations; the generated code must agree with it for layouts far from the paper's.
 """
@@ -325,7 +324,9 @@ def test_functions_refuse_inputs_of_the_wrong_size_for_the_layout(call, message)
 
 def test_rad_s_units_reach_the_messages():
     with pytest.raises(ValueError, match=r"\[\(rad/s\)\^2\] and must be non-negative"):
-        quadlib.state_derivative(0, quadlib.hover_state(), -np.ones(4), quadlib.CRAZYFLIE_PARAMS)
+        # without speed_limits (a vehicle with them clips any command, a negative one included)
+        unlimited = replace(quadlib.CRAZYFLIE_PARAMS, speed_limits=None)
+        quadlib.state_derivative(0, quadlib.hover_state(), -np.ones(4), unlimited)
 
 
 # ----------------------------------------------------------------------------------- control and batch
