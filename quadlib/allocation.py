@@ -21,7 +21,7 @@ def allocation_matrix(params=PAPER_PARAMS):
 
     Parameters
     ----------
-    params : MultirotorParams, QuadParams or mapping, optional
+    params : MultirotorParams (a QuadParams is one) or mapping, optional
         Default: the paper's "+" quad.
 
     Returns
@@ -62,7 +62,7 @@ def hover_input(params=PAPER_PARAMS):
 
     Parameters
     ----------
-    params : MultirotorParams, QuadParams or mapping, optional
+    params : MultirotorParams (a QuadParams is one) or mapping, optional
         Default: the paper's "+" quad.
 
     Returns
@@ -175,7 +175,7 @@ def control_authority(params, u_max, wrench=None):
 
     Parameters
     ----------
-    params : MultirotorParams, QuadParams or mapping
+    params : MultirotorParams (a QuadParams is one) or mapping
     u_max : float
         Largest squared rotor speed [unit^2].
     wrench : array_like, shape (4,), optional

@@ -304,7 +304,7 @@ def flip_trajectory(start=(0.0, 0.0, 3.0), *, duration=1.0, min_thrust=0.5, head
         Constant yaw [rad]; the flip turns in the vertical plane of the heading (forward flip).
     t_start : float
         Time [s] at which the flip starts (hover before).
-    params : MultirotorParams, QuadParams or mapping, optional
+    params : MultirotorParams (a QuadParams is one) or mapping, optional
         For the gravitational acceleration g (default ``PAPER_PARAMS``).
 
     Returns

@@ -251,7 +251,7 @@ def drift(x, params=PAPER_PARAMS):
     ----------
     x : array_like, shape (6,), (12,), (..., 6) or (..., 12)
         State beginning with ``(dpsi, dtheta, dphi [rad/s], psi, theta, phi [rad])``.
-    params : MultirotorParams, QuadParams or mapping, optional
+    params : MultirotorParams (a QuadParams is one) or mapping, optional
         Only the inertia tensor enters F.
 
     Returns
@@ -288,7 +288,7 @@ def input_matrix(x, params=PAPER_PARAMS):
     ----------
     x : array_like, shape (6,), (12,), (..., 6) or (..., 12)
         State; only theta and phi (entries 4 and 5) enter B_G.
-    params : MultirotorParams, QuadParams or mapping, optional
+    params : MultirotorParams (a QuadParams is one) or mapping, optional
         Vehicle parameters (default ``PAPER_PARAMS``); a mapping overrides its fields.
 
     Returns
@@ -331,7 +331,7 @@ def hover_state(altitude=HOVER_ALTITUDE, params=None):
     ----------
     altitude : float, optional
         r3 [m]; default 3 m.
-    params : MultirotorParams, QuadParams or mapping, optional
+    params : MultirotorParams (a QuadParams is one) or mapping, optional
         Only needed for parameters with motor lag (``tau_m > 0``), whose state also holds the
         rotor speeds: they are then set to the hover speeds sqrt(hover_input(params)).
 
@@ -365,7 +365,7 @@ def linearize(params=PAPER_PARAMS, x0=None, u0=None, wind=None):
 
     Parameters
     ----------
-    params : MultirotorParams, QuadParams or mapping, optional
+    params : MultirotorParams (a QuadParams is one) or mapping, optional
         Vehicle parameters (default ``PAPER_PARAMS``); a mapping overrides its fields.
     x0 : array_like, shape (nx,), optional
         Operating point; default ``hover_state(params=params)`` (level, at rest, r = (0, 0, 3) m,

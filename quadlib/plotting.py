@@ -37,7 +37,7 @@ def draw_vehicle(ax, x, params=PAPER_PARAMS, scale=1.0):
     ax : mpl_toolkits.mplot3d.Axes3D
     x : array_like, shape (12,)
         State; the angles (entries 3-5) and position (entries 6-8, [m]) are used.
-    params : MultirotorParams, QuadParams or mapping, optional
+    params : MultirotorParams (a QuadParams is one) or mapping, optional
         The rotor layout: positions, axes and spins (any number of rotors).
     scale : float, optional
         Magnification of the vehicle relative to the scene (1 = true size).
@@ -79,7 +79,7 @@ def animate_flight(t, x, params=PAPER_PARAMS, *, frames=60, scale=3.0, interval=
         Times [s].
     x : array_like, shape (N, 12)
         States at those times.
-    params : MultirotorParams, QuadParams or mapping, optional
+    params : MultirotorParams (a QuadParams is one) or mapping, optional
         The vehicle drawn (any rotor layout).
     frames : int, optional
         Number of frames, spread evenly in time.

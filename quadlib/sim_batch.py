@@ -230,6 +230,7 @@ def simulate_batch(x0, u, t_span, params=None, *, dt=1e-3, save_every=None, stop
     if save_every is not None and (int(save_every) != save_every or save_every < 1):
         raise ValueError(f"save_every must be a positive integer, got {save_every!r}")
     batch = _Batch(x, feedback, u_const, args, per_member, nu, stop_at_ground, lims, limited)
+    batch.vehicle = None if per_member else vehicles  # for the unit check of the feedback's first output
     res = batch.run(t0, h, n, save_every)
     return replace(res, params=vehicles, controller_params=own)
 
@@ -245,6 +246,7 @@ class _Batch:
         self.sat_time = np.zeros((N, nu))  # time [s] each member's rotors spent at a limit
         self.sat_first = np.full((N, nu), np.nan)
         self.record = False  # set for the first stage of each step, whose command is recorded
+        self.vehicle = None
         self.status = np.zeros(N, dtype=int)
         self.crash_time = np.full(N, np.nan)
         self.stop_time = np.full(N, np.nan)
@@ -285,7 +287,7 @@ class _Batch:
             U = np.where(bad[:, None], 0.0, U)
         if self.first_output:
             self.first_output = False
-            check_squared_speeds("u(t, X)", np.maximum(U if bad is None else U[~bad], 0.0), None)
+            check_squared_speeds("u(t, X)", np.maximum(U if bad is None else U[~bad], 0.0), self.vehicle)
         return U, bad
 
     def _limits(self, U, idx):
@@ -301,7 +303,7 @@ class _Batch:
 
     def _negative(self, t, U, idx):
         j = int(np.nonzero((U < 0).any(axis=1))[0][0])
-        raise ValueError(f"u(t, X) holds squared motor speeds [rpm^2] and must be non-negative; at t = "
+        raise ValueError(f"u(t, X) holds squared motor speeds [unit^2] and must be non-negative; at t = "
                          f"{t:.6g} s member {idx[j]} got {U[j].tolist()}")
 
     def _f(self, t, xs, idx):

@@ -27,9 +27,9 @@ def simulate_two_stage(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, rtol=
     ----------
     x0 : array_like, shape (12,)
     u : array_like, shape (n,)
-        Constant squared motor speeds [rpm^2].
+        Constant squared motor speeds [unit^2 of the vehicle's speed_unit].
     t_span : (float, float)
-    params : QuadParams or mapping, optional
+    params : MultirotorParams or mapping, optional
     t_eval : array_like, shape (M,), optional
         Output times [s]; default 301 points over t_span.
     rtol, atol : float, optional

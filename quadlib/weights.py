@@ -33,7 +33,10 @@ INTEGRATED_STATES = (6, 7, 8, 3)
 
 
 def bryson_weights(params=PAPER_PARAMS, integral=False):
-    """Default Q [1/unit(x)^2] and R [1/rpm^4] by Bryson's rule (see the module constants).
+    """Default Q [1/unit(x)^2] and R [1/unit^4] by Bryson's rule (see the module constants).
+
+    unit is the vehicle's ``speed_unit`` (R in 1/rpm^4 for the paper's quad, 1/(rad/s)^4 for the
+    Crazyflie), and R has shape (n, n), one entry per rotor.
 
     With motor lag (``tau_m > 0``) the n rotor speeds, states 12 to 12 + n - 1, get weight zero:
     the same demands on the vehicle's motion as without the lag, so that the two designs compare.
