@@ -131,7 +131,7 @@ class CommandLog:
 
     def add(self, t, u):
         self.t.append(t)
-        self.u.append(u)
+        self.u.append(np.array(u, dtype=float))  # a copy: a controller may reuse its output buffer
 
     def saturation(self, vehicle, t0, t_end, constant=None):
         n = vehicle.n
@@ -139,8 +139,7 @@ class CommandLog:
             return saturation([t0], np.asarray(constant)[None], t0, t_end, vehicle.u_limits, n)
         if not self.t:
             return saturation([], np.empty((0, n)), t0, t_end, vehicle.u_limits, n)
-        return saturation(self.t, np.stack([np.asarray(v, dtype=float) for v in self.u]), t0, t_end,
-                          vehicle.u_limits, n)
+        return saturation(self.t, np.stack(self.u), t0, t_end, vehicle.u_limits, n)
 
 
 HINT = "use quadlib.simulate_rotation_matrix, which integrates the same physics without Euler angles"
