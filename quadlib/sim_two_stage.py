@@ -6,10 +6,20 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from ._sim_common import HINT, check_span, check_tolerances, check_x0, gimbal_cross, gimbal_near, input_function, refuse_effects
+from ._sim_common import (
+    HINT,
+    CommandLog,
+    check_span,
+    check_tolerances,
+    check_x0,
+    gimbal_cross,
+    gimbal_near,
+    input_function,
+    refuse_effects,
+)
 from .kinematics import rotation_matrix
 from .model import GimbalLockError, drift, input_matrix
-from .params import PAPER_PARAMS, vehicle_of
+from .params import PAPER_PARAMS, as_multirotor
 from .sim_ivp import SimulationResult
 
 __all__ = ["simulate_two_stage"]
@@ -45,12 +55,15 @@ def simulate_two_stage(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, rtol=
     ValueError, GimbalLockError
         As for ``simulate``.
     """
+    params = as_multirotor(params)  # the one conversion of the vehicle along this call
     refuse_effects(params, "simulate_two_stage")  # before the shape check, whose message would mislead
     x0 = check_x0(x0)
-    params = vehicle_of(params)
     _, u = input_function(u, params)
     if u is None:
         raise ValueError("u must be a constant array of shape (n,) for the two-stage method")
+    command = u
+    if params._u_limits is not None:  # the plant applies the command clipped to the rotor limits
+        u = np.clip(u, *params._u_limits)
     (t0, tf), t_eval = check_span(t_span, t_eval)
     t_eval = np.linspace(t0, tf, 301) if t_eval is None else t_eval
     check_tolerances(rtol, atol)
@@ -63,7 +76,7 @@ def simulate_two_stage(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, rtol=
         raise GimbalLockError(f"stage 1 stopped at t = {s1.t[-1]:.6g} s: gimbal lock or failure; {HINT}",
                              t=s1.t[-1])
     angles = CubicSpline(s1.t, s1.y[3:6], axis=1)
-    force = vehicle_of(params)._allocation[:3] @ u  # body force [N]
+    force = params._allocation[:3] @ u  # body force [N]
 
     def translation(t, y):
         B = rotation_matrix(*angles(t))
@@ -75,4 +88,5 @@ def simulate_two_stage(x0, u, t_span, params=PAPER_PARAMS, *, t_eval=None, rtol=
     attitude_at = CubicSpline(s1.t, s1.y, axis=1)(t_eval)
     x = np.concatenate([attitude_at, s2.y], axis=0).T
     return SimulationResult(t=s2.t, x=x, crash_time=None, status=0, message="two-stage integration finished",
-                            nfev=s1.nfev + s2.nfev)
+                            nfev=s1.nfev + s2.nfev, params=params,
+                            saturation=CommandLog().saturation(params, t0, float(s2.t[-1]), command))

@@ -304,3 +304,12 @@ def test_tvlqr_reports_an_infeasible_input_where_it_first_occurs():
     with pytest.raises(ValueError, match=r"at t = 0 s"):
         quadlib.tvlqr_tracking(traj, t_span=(0.0, 0.8))
 
+
+
+def test_the_two_stage_method_clips_and_reports_too():
+    p = _limited(PAPER_PARAMS, 0.5, 1.02)
+    u = hover_input(p) * np.array([1.0, 1.5, 1.0, 1.0])
+    two = quadlib.simulate_two_stage(PAPER_X0, u, (0.0, 1.0), p)
+    one = simulate(PAPER_X0, u, (0.0, 1.0), p, t_eval=two.t)
+    np.testing.assert_allclose(two.x[-1], one.x[-1], atol=1e-6)
+    np.testing.assert_array_equal(two.saturation.fraction, [0.0, 1.0, 0.0, 0.0])
