@@ -5,7 +5,7 @@ import numpy as np
 
 from ._validate import finite_array
 from .model import hover_input
-from .params import PAPER_PARAMS, as_multirotor, as_params
+from .params import PAPER_PARAMS, vehicle_of
 
 __all__ = [
     "BRYSON_MAX_DEVIATION",
@@ -33,7 +33,10 @@ INTEGRATED_STATES = (6, 7, 8, 3)
 
 
 def bryson_weights(params=PAPER_PARAMS, integral=False):
-    """Default Q [1/unit(x)^2] and R [1/rpm^4] by Bryson's rule (see the module constants).
+    """Default Q [1/unit(x)^2] and R [1/unit^4] by Bryson's rule (see the module constants).
+
+    unit is the vehicle's ``speed_unit`` (R in 1/rpm^4 for the paper's quad, 1/(rad/s)^4 for the
+    Crazyflie), and R has shape (n, n), one entry per rotor.
 
     With motor lag (``tau_m > 0``) the n rotor speeds, states 12 to 12 + n - 1, get weight zero:
     the same demands on the vehicle's motion as without the lag, so that the two designs compare.
@@ -44,8 +47,8 @@ def bryson_weights(params=PAPER_PARAMS, integral=False):
     Q : ndarray, shape (nx, nx), or (nx + 4, nx + 4) with ``integral``; nx = 12 or 12 + n
     R : ndarray, shape (n, n)
     """
-    p = as_params(params)
-    lag = np.zeros(as_multirotor(p).nx - 12)
+    p = vehicle_of(params)
+    lag = np.zeros(vehicle_of(p).nx - 12)
     weights = np.r_[1.0 / BRYSON_MAX_DEVIATION**2, lag]
     if integral:
         weights = np.r_[weights, 1.0 / BRYSON_MAX_INTEGRAL**2]
