@@ -107,11 +107,17 @@ def _fields(flat):
         try:
             y = float(value)
         except (TypeError, ValueError):
-            raise ValueError(f"flat.{k} must be a single finite number, got {value!r}") from None
+            raise ValueError(f"flat.{k} must be a single finite number, got {_describe(value)}") from None
         if not isfinite(y):
-            raise ValueError(f"flat.{k} must be finite (no NaN or inf), got {value!r}")
+            raise ValueError(f"flat.{k} must be finite (no NaN or inf), got {y}")
         yaw.append(y)
     return vectors, yaw
+
+
+def _describe(value):
+    """A wrong value in an error message: an array by its shape, not its 401 entries."""
+    shape = np.shape(value) if isinstance(value, (np.ndarray, list, tuple)) else ()
+    return f"an array of shape {shape}" if shape else repr(value)[:80]
 
 
 @lru_cache(maxsize=64)

@@ -313,3 +313,11 @@ def test_the_two_stage_method_clips_and_reports_too():
     one = simulate(PAPER_X0, u, (0.0, 1.0), p, t_eval=two.t)
     np.testing.assert_allclose(two.x[-1], one.x[-1], atol=1e-6)
     np.testing.assert_array_equal(two.saturation.fraction, [0.0, 1.0, 0.0, 0.0])
+
+
+def test_a_wrong_flat_sample_field_is_named_by_its_shape_not_printed():
+    flat = {k: [0.0, 0.0, 0.0] for k in ("r", "v", "a", "j", "s")}
+    flat["psi"] = np.zeros(401)
+    with pytest.raises(ValueError, match=r"flat\.psi .*shape \(401,\)") as info:
+        quadlib.flat_state(flat)
+    assert len(str(info.value)) < 200
