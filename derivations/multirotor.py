@@ -120,7 +120,11 @@ def ring_rotors(n, L, kF, kM, spins, first_angle=0, axes=None):
 
 
 def x_rotors(L, kF, kM):
-    """The "x" quad: the "+" quad turned by 45 degrees about E_3 (rotor 1 at 45 degrees, front right)."""
+    """The "x" quad: the "+" quad turned by 45 degrees about E_3, numbered round the ring.
+
+    Rotor 1 sits at +45 degrees (+E_1, +E_2: front left), the others follow anticlockwise seen from
+    above. This is not the numbering of ``quadlib.x_frame``, which keeps the "+" frame's (rotor 1
+    front right); the columns of the allocation matrix are the same up to that reordering."""
     return ring_rotors(4, L, kF, kM, (1, -1, 1, -1), first_angle=sp.pi / 4)
 
 

@@ -25,7 +25,8 @@ __all__ = [
 #: The standard hexacopter: neighbours spin in opposite directions (P = +1, N = -1 going round).
 HEXA_SPIN_ALTERNATING = (1, -1, 1, -1, 1, -1)
 
-#: The spin pattern of Schneider et al. (2012), which stays controllable with any one rotor out.
+#: The spin pattern of Schneider et al. (2012). Any one rotor out leaves the thrust-torque matrix rank 4;
+#: a positive control authority (Du et al. 2015) remains for four of the six single failures, rotors 1-4.
 HEXA_SPIN_PPNNPN = (1, 1, -1, -1, 1, -1)
 
 
@@ -194,10 +195,12 @@ def _crazyflie_kF(m, g):
     return f / (b1 * c + b0) ** 2
 
 
-#: The Crazyflie 2.0 nano quadcopter as an "x" frame with speeds in rad/s: mass and the full inertia
-#: tensor identified by Förster (2015); arm length 46 mm (92 mm motor to motor); kF the ratio of
-#: thrust to squared speed at hover on Förster's thrust and speed maps, and kM = 0.005964552 m kF,
-#: his torque-to-thrust ratio.
+#: The Crazyflie 2.0 nano quadcopter as an "x" frame with speeds in rad/s: the full inertia tensor
+#: identified by Förster (2015); mass 27 g, the nominal figure of open Crazyflie controller code that
+#: cites Förster (transcriptions of Förster's own overview give 28 g; his thesis could not be checked
+#: here, and book/other_frames.md states the hover for both); arm length 46 mm (92 mm motor to
+#: motor); kF the secant ratio of thrust to squared speed at hover on Förster's thrust and speed maps
+#: (about 12 % above the maps' slope there), and kM = 0.005964552 m kF, his torque-to-thrust ratio.
 CRAZYFLIE_PARAMS = x_frame(
     0.046, _crazyflie_kF(_CF_MASS, 9.81), _FOERSTER_TORQUE_RATIO * _crazyflie_kF(_CF_MASS, 9.81), _CF_MASS,
     _CF_INERTIA, g=9.81, speed_unit="rad/s",

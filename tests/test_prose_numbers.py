@@ -93,6 +93,7 @@ ALLOWED = {
     "book/neglected_effects": {
         "2.0": "the product's name, Crazyflie 2.0", "1": "the chosen disturbances: 1 m offset, 1 cm band",
         "30": "the chosen tilt of the control chapter's recovery, 30 deg",
+        "63.2": "1 - 1/e, the fraction that defines a time constant",
     },
     "book/mechanics_check": {
         "89": "the chosen end of the tested pitch range",
