@@ -44,8 +44,11 @@ def test_instructor_table_lists_every_exercise_once():
 
 def test_every_chapter_is_on_a_reading_path_and_in_the_instructor_map():
     intro = (ROOT / "book" / "intro.md").read_text()
-    paths = intro.split("## Three ways through the book", 1)[1].split("\n## ", 1)[0]
+    paths = re.split(r"## \w+ ways through the book", intro, maxsplit=1)[1].split("\n## ", 1)[0]
     linked = set(re.findall(r"\]\(([\w_]+)\.md[#)]", paths))
+    whole = paths.split("**The whole book, in order**", 1)[1].split("\n\n", 1)[0]
+    in_order = [n for n in re.findall(r"\]\(([\w_]+)\.md\)", whole)]
+    assert in_order == numbered_chapters(), "the whole-book path does not list the chapters in the book's order"
     instructors = (ROOT / "book" / "instructors.md").read_text()
     chapter_map = instructors.split("| exercise |", 1)[0]  # the exercise table below links chapters too
     mapped = re.findall(r"^\| \[[^\]]+\]\(([\w_]+)\.md\) \|", chapter_map, flags=re.M)
