@@ -6,7 +6,8 @@ from scipy.optimize import minimize_scalar
 
 import quadlib
 
-__all__ = ["traj_ex1_rest_to_rest", "traj_ex2_circle_tilt", "traj_ex3_fastest_eight", "traj_ex4_shortest_flip"]
+__all__ = ["traj_ex1_rest_to_rest", "traj_ex2_circle_tilt", "figure_eight", "max_rotor_speed",
+           "traj_ex3_fastest_eight", "flip_rotor_speeds", "traj_ex4_shortest_flip"]
 
 
 def traj_ex1_rest_to_rest(distance=2.0, duration=3.0, samples=2001):
@@ -56,8 +57,13 @@ def traj_ex2_circle_tilt(radius=1.5, speed=3.0, params=quadlib.PAPER_PARAMS):
     return {"tilt": max(tilts), "tilt_spread": max(tilts) - min(tilts), "thrust_ratio": max(thrusts) / weight}
 
 
-def eight(period, size=2.0, altitude=3.0):
-    """The chapter's figure-eight: nine waypoints on x = A sin(w t), y = A sin(2 w t) / 2, in ``period`` s."""
+def figure_eight(period, size=2.0, altitude=3.0):
+    """The chapter's figure-eight flown in ``period`` [s]: a minimum-snap trajectory through nine waypoints.
+
+    The waypoints lie on x = A sin(w k), y = A sin(2 w k) / 2, w = 2 pi / 8, k = 0..8, at the height
+    ``altitude`` [m], with A = ``size`` [m], passed at the times k ``period`` / 8; at rest at both ends.
+    The chapter's ``eight`` is ``figure_eight(10.0)``.
+    """
     k = np.arange(9)
     w = 2 * np.pi / 8
     W = np.column_stack([size * np.sin(w * k), size * np.sin(2 * w * k) / 2, np.full(9, altitude)])
@@ -65,7 +71,11 @@ def eight(period, size=2.0, altitude=3.0):
 
 
 def max_rotor_speed(traj, params=quadlib.PAPER_PARAMS, samples=401):
-    """The largest feed-forward rotor speed [rpm] over the trajectory, sampled on ``samples`` times."""
+    """The largest feed-forward rotor speed [rpm] over ``traj``, and the least squared speed [rpm^2].
+
+    The feed-forward is the flatness input ``flat_state(traj(t), params)[1]`` at ``samples`` times
+    over the trajectory; negative squared speeds count as zero speed in the first value.
+    """
     t = np.linspace(traj.times[0], traj.times[-1], samples)
     u = np.array([quadlib.flat_state(traj(ti), params)[1] for ti in t])
     return float(np.sqrt(np.clip(u, 0, None)).max()), float(u.min())
@@ -83,11 +93,11 @@ def traj_ex3_fastest_eight(rpm_limit=8000.0, lo=2.0, hi=20.0, tol=1e-3):
     """
     while hi - lo > tol:
         mid = (lo + hi) / 2
-        if max_rotor_speed(eight(mid))[0] <= rpm_limit:
+        if max_rotor_speed(figure_eight(mid))[0] <= rpm_limit:
             hi = mid
         else:
             lo = mid
-    traj = eight(hi)
+    traj = figure_eight(hi)
     t = np.linspace(0, hi, 401)
     return {"period": hi, "rpm": max_rotor_speed(traj)[0], "v_max": float(np.linalg.norm(traj(t).v, axis=1).max())}
 

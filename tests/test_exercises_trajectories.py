@@ -41,10 +41,10 @@ def test_ex2_tilt_is_the_arctangent_of_the_centripetal_acceleration():
 def test_ex3_fastest_eight_is_at_the_limit_and_its_input_flies_the_path():
     ans = sol.traj_ex3_fastest_eight()
     assert ans["rpm"] <= 8000.0
-    faster = sol.eight(ans["period"] - 0.01)
+    faster = sol.figure_eight(ans["period"] - 0.01)
     assert sol.max_rotor_speed(faster)[0] > 8000.0
     # the feed-forward inputs make the independent Newton-Euler model fly the path's acceleration
-    traj = sol.eight(ans["period"])
+    traj = sol.figure_eight(ans["period"])
     kw = ref.kwargs_from(quadlib.PAPER_PARAMS)
     for t in np.linspace(0, ans["period"], 9):
         f = traj(t)
@@ -77,3 +77,13 @@ def test_ex4_shortest_flip_is_where_a_rotor_stops():
     np.testing.assert_allclose(a.thrust(tau)[:, 0], b.thrust(0.5 * tau)[:, 0], rtol=1e-13)
     np.testing.assert_allclose(4 * a.pitch(tau)[:, 2], b.pitch(0.5 * tau)[:, 2], rtol=1e-12, atol=1e-9)
 
+
+
+def test_figure_eight_is_the_chapters_lemniscate():
+    # the chapter's path: nine points on x = 2 sin(w t), y = sin(2 w t), w = 2 pi / 10 s, at 3 m
+    traj = sol.figure_eight(10.0)
+    t = np.arange(9) * 10.0 / 8
+    w = 2 * np.pi / 10.0
+    np.testing.assert_allclose(traj(t).r, np.column_stack([2 * np.sin(w * t), np.sin(2 * w * t), np.full(9, 3.0)]),
+                               atol=1e-9)
+    np.testing.assert_allclose(traj(np.array([0.0, 10.0])).v, 0.0, atol=1e-9)  # at rest at both ends
