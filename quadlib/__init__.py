@@ -10,6 +10,9 @@ from .minimum_snap import MinimumSnapTrajectory, minimum_snap
 from .flip import FlipTrajectory, flip_trajectory
 from .geometric import GeometricController, GeometricGains, geometric_tracking
 from .tvlqr import TrackingLQR, tvlqr_tracking
+from .mixer import Mixer
+from .pid import CascadedPID, attitude_error
+from .pid_design import PIDGains, cascade_loops, design_gains
 from .kinematics import body_rates, euler_angles, rate_matrix, rotation_matrix
 from .model import (
     COS_THETA_MIN,
@@ -120,6 +123,12 @@ __all__ = [
     "GeometricController",
     "tvlqr_tracking",
     "TrackingLQR",
+    "CascadedPID",
+    "PIDGains",
+    "Mixer",
+    "attitude_error",
+    "design_gains",
+    "cascade_loops",
 ]
 
 __version__ = "0.1.0"
