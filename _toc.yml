@@ -21,6 +21,7 @@ parts:
       - file: book/other_frames
       - file: book/trajectories
       - file: book/neglected_effects
+      - file: book/cascaded_pid
   - caption: Appendix
     numbered: true
     chapters:

@@ -11,7 +11,7 @@ from .flip import FlipTrajectory, flip_trajectory
 from .geometric import GeometricController, GeometricGains, geometric_tracking
 from .tvlqr import TrackingLQR, tvlqr_tracking
 from .mixer import Mixer
-from .pid import CascadedPID, attitude_error
+from .pid import CascadedPID, quaternion_attitude_error
 from .pid_design import PIDGains, cascade_loops, design_gains
 from .kinematics import body_rates, euler_angles, rate_matrix, rotation_matrix
 from .model import (
@@ -126,7 +126,7 @@ __all__ = [
     "CascadedPID",
     "PIDGains",
     "Mixer",
-    "attitude_error",
+    "quaternion_attitude_error",
     "design_gains",
     "cascade_loops",
 ]

@@ -13,12 +13,12 @@ from .model import hover_state
 from .params import as_multirotor
 from .pid_design import PIDGains, cascade_loops, design_gains
 
-__all__ = ["CascadedPID", "attitude_error"]
+__all__ = ["CascadedPID", "quaternion_attitude_error"]
 
 _LOOPS = ("rate", "attitude", "velocity", "position")
 
 
-def attitude_error(R, R_d):
+def quaternion_attitude_error(R, R_d):
     """The attitude error e = 2 sgn(q_w) q_v of the rotation R^T R_d from R to R_d, body axes [rad].
 
     q = (q_w, q_v) is the unit quaternion of R_e = R^T R_d; e = 2 sin(a/2) n for a rotation by the
@@ -75,7 +75,7 @@ class CascadedPID:
       attitude R_d (its third axis along the thrust, its first towards the yaw psi_ref) and the
       thrust T = m (a_sp + g e_3) . b_3 along the present body axis b_3;
     * attitude (P): Omega_sp = K_p,att e_R with e_R = 2 sgn(q_w) q_v, q the quaternion of
-      R^T R_d (``attitude_error``): the error on the rotation itself, not on Euler angles;
+      R^T R_d (``quaternion_attitude_error``): the error on the rotation itself, not on Euler angles;
     * body rate (PID): tau = K_p e + I + D, e = Omega_sp - Omega, the derivative on the measured
       rate through a first-order filter;
     * mixer (``Mixer``): the allocation inverse, thrust, then roll/pitch, then yaw, within the
@@ -272,7 +272,7 @@ class CascadedPID:
             R = rotation_matrix(x[..., 3], x[..., 4], x[..., 5])
             a_des = s["a_sp"] + self._g_vec
             R_d = _desired_rotation(a_des, self.x_ref[3])
-            s["Omega_sp"] = c["attitude"] * attitude_error(R, R_d)
+            s["Omega_sp"] = c["attitude"] * quaternion_attitude_error(R, R_d)
             s["thrust"] = np.maximum(mp.m * (a_des * R[..., :, 2]).sum(axis=-1), 0.0)
         Omega = body_rates(x)
         cr = c["rate"]

@@ -94,6 +94,17 @@ ALLOWED = {
         "2.0": "the product's name, Crazyflie 2.0", "1": "the chosen disturbances: 1 m offset, 1 cm band",
         "30": "the chosen tilt of the control chapter's recovery, 30 deg",
     },
+    "book/cascaded_pid": {
+        "20": "the chosen initial tilt, 20 deg, and the 20 Hz too-slow rate", "1": "the chosen offset, 1 m; 1 s",
+        "2": "the chosen 2 m climb and 2 m/s gust", "30": "the chosen tilt of the control chapter's recovery, 30 deg",
+        "45": "the phase margin asked for, 45 deg", "500": "the chosen rate of the rate loop, 500 Hz",
+        "250": "the chosen attitude rate, 250 Hz", "50": "the chosen translation rate, 50 Hz; 50 % of hover speed",
+        "10": "the chosen 10 Hz of the translation loops in the slow-rate runs", "115": "the chosen limit, 115 %",
+        "120": "exercise data: 120 % of hover speed; the chosen roll of 120 deg", "3000": "the chosen motor limit, 3000-5500 rpm",
+        "5500": "the chosen motor limit", "170": "the chosen yaw, 170 deg", "340": "the Euler difference 170 - (-170) deg",
+        "5": "the chosen 5 s of flight", "11.1": "a figure number", "11.4": "a figure number", "11.6": "a figure number",
+        "90": "the chosen yaw turn, 90 deg",
+    },
     "book/mechanics_check": {
         "89": "the chosen end of the tested pitch range",
     },
