@@ -155,12 +155,12 @@ def _loop_plants(params, mp, rates, gains, loop):
 
 
 def design_gains(params, crossovers=None, rates=(500.0, 250.0, 50.0), shapes=None):
-    """Gains of the four loops by loop shaping: each loop's |L(j w_c)| = 1 at its chosen crossover.
+    """Gains of the four loops by loop shaping: each loop's abs(L(j w_c)) = 1 at its chosen crossover.
 
     Innermost first: the plant of a loop is the loop inside it, closed, followed by the
     integrator the loop acts on and the zero-order hold of its rate (``cascade_loops``). The
     controller has the shape of ``LOOP_SHAPES`` (corners at fixed ratios to w_c) and its gain kp
-    is the one that makes |C(j w_c) P(j w_c)| = 1.
+    is the one that makes abs(C(j w_c) P(j w_c)) = 1.
 
     Parameters
     ----------
