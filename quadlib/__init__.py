@@ -11,6 +11,9 @@ from .minimum_snap import MinimumSnapTrajectory, minimum_snap
 from .flip import FlipTrajectory, flip_trajectory
 from .geometric import GeometricController, GeometricGains, geometric_tracking
 from .tvlqr import TrackingLQR, tvlqr_tracking
+from .mixer import Mixer
+from .pid import CascadedPID, quaternion_attitude_error
+from .pid_design import PIDGains, cascade_loops, design_gains
 from .kinematics import body_rates, euler_angles, rate_matrix, rotation_matrix
 from .model import (
     COS_THETA_MIN,
@@ -128,6 +131,12 @@ __all__ = [
     "GeometricController",
     "tvlqr_tracking",
     "TrackingLQR",
+    "CascadedPID",
+    "PIDGains",
+    "Mixer",
+    "quaternion_attitude_error",
+    "design_gains",
+    "cascade_loops",
 ]
 
 __version__ = "0.1.0"
