@@ -3,7 +3,7 @@ title: "Quadcopter dynamics from Arnold's operator"
 author: The quadlib authors
 copyright: "2026"
 only_build_toc_files: true
-exclude_patterns: [_build, .venv, .pytest_cache, .hypothesis, "**.ipynb_checkpoints", README.md, tests, benchmarks, derivations, quadlib]
+exclude_patterns: [_build, .venv, .pytest_cache, .hypothesis, "**.ipynb_checkpoints", README.md, CHANGELOG.md, tests, benchmarks, derivations, quadlib, tools, grading]
 
 execute:
   execute_notebooks: cache
@@ -48,6 +48,7 @@ sphinx:
     script_dedupe: book/_ext
     lab_links: book/_ext
     pdf_edition: book/_ext
+    student_edition: book/_ext  # make student: the book without solutions (off here)
   config:
     math_numfig: false
     myst_heading_anchors: 3  # links to sections, such as [the design](lqr.md#the-design)

@@ -31,6 +31,8 @@ def _page_context(app, pagename, templatename, context, doctree):
 def _copy(app, exception):
     if exception is not None or app.builder.format != "html":
         return
+    if getattr(app.config, "student_edition", False):
+        return  # the student edition's downloads are the student notebooks (tools/student.py)
     cache_path = app.config.nb_execution_cache_path or Path(app.outdir).parent / ".jupyter_cache"
     cache = get_cache(str(cache_path))
     for docname in sorted(app.env.found_docs):
