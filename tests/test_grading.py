@@ -1,0 +1,103 @@
+"""The auto-graded exercises: the instructor's answers pass, wrong answers lose their points.
+
+In-process first, for every question of every graded chapter: the instructor's answer passes its
+public checks and hidden tests; the student's untouched cell (the stub, whose body is ``...``) and
+a planted wrong answer fail the hidden tests. Then end to end with Otter-Grader, on one chapter
+(the others run with ``make grade-all``): ``otter assign`` writes the autograder, ``otter run``
+grades (no container) the instructor's notebook (full marks), the untouched student notebook
+(zero, without crashing), one notebook per question with a planted wrong answer (that question's
+points lost and no other) and one whose answer raises.
+"""
+
+import copy
+import textwrap
+
+import nbformat
+import pytest
+
+from tools import grading, student
+
+CHAPTERS = [p.stem for p in student.chapters() if grading.graded(p.stem)]
+QUESTIONS = [(ch, q) for ch in CHAPTERS for q in grading.questions(ch).values()
+             if isinstance(q, grading.Question)]
+E2E = "euler"  #: the chapter graded end to end in the suite; make grade-all grades every chapter
+
+
+def _run(q, body, tests):
+    env = {}
+    exec(q.answer_cell(body), env)
+    outcome = []
+    for code in tests:
+        try:
+            exec(textwrap.dedent(code), dict(env))
+            outcome.append(True)
+        except Exception:  # noqa: BLE001 (an assertion or the student's own error)
+            outcome.append(False)
+    return outcome
+
+
+def test_chapters_1_to_7_have_questions():
+    assert {"frames", "angular_velocity", "euler", "lqr"} <= set(CHAPTERS)
+    for ch in CHAPTERS:
+        labels = {q.label for q in grading.questions(ch).values()}
+        source = (student.ROOT / "book" / f"{ch}.md").read_text()
+        assert labels == set(student.EXERCISE.findall(source)), ch  # every exercise, graded or manual
+
+
+@pytest.mark.parametrize("chapter, q", QUESTIONS, ids=[q.label for _, q in QUESTIONS])
+def test_instructors_answer_passes_and_wrong_ones_fail(chapter, q):
+    assert q.public and q.hidden
+    assert all(_run(q, q.solution, q.public + q.hidden))
+    assert not any(_run(q, "...", q.hidden)), "the untouched cell passes a hidden test"
+    assert not all(_run(q, q.wrong, q.hidden)), "the planted wrong answer passes"
+    source = (student.ROOT / "book" / f"{chapter}.md").read_text()
+    statement = source[source.index(f":label: {q.label}"):].split("\n```", 1)[0]
+    assert f"`{q.func}(" in statement, "the exercise statement names the function to write"
+
+
+def _trimmed(nb):
+    """The notebook without the chapter's own code cells (the questions are self-contained)."""
+    nb = copy.deepcopy(nb)
+    keep = ("# Initialize Otter", grading.ANSWER_HINT, "grader.check(")
+    nb.cells = [c for c in nb.cells if c.cell_type != "code" or c.source.startswith(keep)]
+    return nb
+
+
+def _answer(nb, q, body=None, source=None):
+    nb = copy.deepcopy(nb)
+    cell = next(c for c in nb.cells if c.cell_type == "code" and f"def {q.func}(" in c.source)
+    cell.source = grading.ANSWER_HINT + "\n" + (source or q.answer_cell(body))
+    return nb
+
+
+@pytest.fixture(scope="module")
+def assigned(tmp_path_factory):
+    dest = tmp_path_factory.mktemp("autograder")
+    zip_path = grading.assign(E2E, dest)
+    read = lambda kind: nbformat.read(dest / kind / f"{E2E}.ipynb", as_version=4)  # noqa: E731
+    return zip_path, read("solutions"), read("student")
+
+
+def _grade(tmp_path, nb, zip_path, name):
+    folder = tmp_path / name
+    folder.mkdir()
+    nbformat.write(nb, folder / f"{E2E}.ipynb")
+    return grading.grade(folder / f"{E2E}.ipynb", zip_path, folder / "out")
+
+
+@pytest.mark.xdist_group(name="student")
+def test_otter_grades_the_euler_chapter(assigned, tmp_path):
+    zip_path, solutions, untouched = assigned
+    qs = [q for q in grading.questions(E2E).values() if isinstance(q, grading.Question)]
+    full = {q.name: float(q.points) for q in qs}
+    scores = _grade(tmp_path, solutions, zip_path, "instructor")  # the whole chapter executes
+    assert {k: s for k, (s, _) in scores.items()} == full
+    scores = _grade(tmp_path, _trimmed(untouched), zip_path, "untouched")
+    assert {k: s for k, (s, _) in scores.items()} == {k: 0.0 for k in full}
+    for q in qs:
+        scores = _grade(tmp_path, _answer(_trimmed(solutions), q, q.wrong), zip_path, f"wrong-{q.name}")
+        assert {k: s for k, (s, _) in scores.items()} == {**full, q.name: 0.0}
+    q = qs[0]
+    raising = _answer(_trimmed(solutions), q, source='raise RuntimeError("not finished")')
+    scores = _grade(tmp_path, raising, zip_path, "raising")
+    assert {k: s for k, (s, _) in scores.items()} == {**full, q.name: 0.0}
