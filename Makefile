@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: help venv test book lab codegen check-codegen bench notebooks browser latex pdf readme-screenshot lock clean format-chapters mutate
+.PHONY: help venv python-version student autograder grade grade-all test book lab codegen check-codegen bench notebooks browser latex pdf readme-screenshot lock clean format-chapters mutate
 
 help:
 	@echo "make test      create .venv from requirements.lock and run the whole test suite"
@@ -17,11 +17,20 @@ help:
 	@echo "make codegen   regenerate quadlib/_generated.py from derivations/"
 	@echo "make bench     run the benchmark scripts in benchmarks/"
 	@echo "make readme-screenshot  docs/book-home.png from the rendered-book test's screenshot (after make test)"
+	@echo "make student   the student edition: _build/student/{html,book.pdf,notebooks} (no solutions)"
+	@echo "make autograder  one Gradescope autograder per graded chapter, _build/autograder/ (Otter-Grader)"
+	@echo "make grade SUBMISSION=path/to/<chapter>.ipynb  grade a notebook locally (no Docker)"
+	@echo "make grade-all grade the instructor's, untouched and planted-wrong notebooks of every graded chapter"
 	@echo "make lock      re-resolve requirements.lock from pyproject.toml (needs the network)"
 
 venv: $(STAMP)
 
-$(STAMP): requirements.lock pyproject.toml
+# quadlib and the book need Python 3.11 or newer (tested: 3.11).
+python-version:
+	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null || { \
+	  echo "Python 3.11 or newer is needed; $(PYTHON) is $$($(PYTHON) -V 2>&1). Run make PYTHON=python3.11 (or newer)."; exit 1; }
+
+$(STAMP): requirements.lock pyproject.toml | python-version
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet -r requirements.lock
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
@@ -59,6 +68,20 @@ browser:
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
 	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
 	  else echo "chromium is missing: install Debian's chromium to run the rendered-book test"; fi; }
+
+# The student edition, from the execution cache of the instructor's book (tools/student.py).
+student: $(STAMP) latex
+	$(BIN)/python -m tools.student
+
+autograder: $(STAMP)
+	$(BIN)/python -m tools.grading autograder
+
+grade: $(STAMP)
+	@test -n "$(SUBMISSION)" || { echo "usage: make grade SUBMISSION=path/to/<chapter>.ipynb (after make autograder)"; exit 1; }
+	$(BIN)/python -m tools.grading grade $(SUBMISSION)
+
+grade-all: $(STAMP)
+	GRADE_ALL=1 $(BIN)/python -m pytest -q tests/test_grading.py
 
 mutate: $(STAMP)
 	$(BIN)/python benchmarks/mutations.py

@@ -10,6 +10,7 @@ points lost and no other) and one whose answer raises.
 """
 
 import copy
+import os
 import textwrap
 
 import nbformat
@@ -20,7 +21,8 @@ from tools import grading, student
 CHAPTERS = [p.stem for p in student.chapters() if grading.graded(p.stem)]
 QUESTIONS = [(ch, q) for ch in CHAPTERS for q in grading.questions(ch).values()
              if isinstance(q, grading.Question)]
-E2E = "euler"  #: the chapter graded end to end in the suite; make grade-all grades every chapter
+#: the chapter graded end to end in the suite; make grade-all (GRADE_ALL=1) grades every chapter
+E2E = CHAPTERS if os.environ.get("GRADE_ALL") else ["euler"]
 
 
 def _run(q, body, tests):
@@ -70,34 +72,26 @@ def _answer(nb, q, body=None, source=None):
     return nb
 
 
-@pytest.fixture(scope="module")
-def assigned(tmp_path_factory):
-    dest = tmp_path_factory.mktemp("autograder")
-    zip_path = grading.assign(E2E, dest)
-    read = lambda kind: nbformat.read(dest / kind / f"{E2E}.ipynb", as_version=4)  # noqa: E731
-    return zip_path, read("solutions"), read("student")
-
-
-def _grade(tmp_path, nb, zip_path, name):
+def _grade(tmp_path, nb, zip_path, name, chapter):
     folder = tmp_path / name
     folder.mkdir()
-    nbformat.write(nb, folder / f"{E2E}.ipynb")
-    return grading.grade(folder / f"{E2E}.ipynb", zip_path, folder / "out")
+    nbformat.write(nb, folder / f"{chapter}.ipynb")
+    return {k: s for k, (s, _) in grading.grade(folder / f"{chapter}.ipynb", zip_path, folder / "out").items()}
 
 
 @pytest.mark.xdist_group(name="student")
-def test_otter_grades_the_euler_chapter(assigned, tmp_path):
-    zip_path, solutions, untouched = assigned
-    qs = [q for q in grading.questions(E2E).values() if isinstance(q, grading.Question)]
+@pytest.mark.parametrize("chapter", E2E)
+def test_otter_grades_a_chapter(chapter, tmp_path):
+    zip_path = grading.assign(chapter, tmp_path / "autograder")
+    solutions, untouched = (nbformat.read(tmp_path / "autograder" / kind / f"{chapter}.ipynb", as_version=4)
+                            for kind in ("solutions", "student"))
+    qs = [q for q in grading.questions(chapter).values() if isinstance(q, grading.Question)]
     full = {q.name: float(q.points) for q in qs}
-    scores = _grade(tmp_path, solutions, zip_path, "instructor")  # the whole chapter executes
-    assert {k: s for k, (s, _) in scores.items()} == full
-    scores = _grade(tmp_path, _trimmed(untouched), zip_path, "untouched")
-    assert {k: s for k, (s, _) in scores.items()} == {k: 0.0 for k in full}
+    assert _grade(tmp_path, solutions, zip_path, "instructor", chapter) == full  # the whole chapter runs
+    assert _grade(tmp_path, _trimmed(untouched), zip_path, "untouched", chapter) == {k: 0.0 for k in full}
     for q in qs:
-        scores = _grade(tmp_path, _answer(_trimmed(solutions), q, q.wrong), zip_path, f"wrong-{q.name}")
-        assert {k: s for k, (s, _) in scores.items()} == {**full, q.name: 0.0}
+        wrong = _answer(_trimmed(solutions), q, q.wrong)
+        assert _grade(tmp_path, wrong, zip_path, f"wrong-{q.name}", chapter) == {**full, q.name: 0.0}
     q = qs[0]
     raising = _answer(_trimmed(solutions), q, source='raise RuntimeError("not finished")')
-    scores = _grade(tmp_path, raising, zip_path, "raising")
-    assert {k: s for k, (s, _) in scores.items()} == {**full, q.name: 0.0}
+    assert _grade(tmp_path, raising, zip_path, "raising", chapter) == {**full, q.name: 0.0}

@@ -19,11 +19,12 @@ folder with this Python (no Docker), then the tests run on what it defined.
 """
 
 import argparse
+import contextlib
+import io
 import importlib
 import json
 import re
 import shutil
-import subprocess
 import sys
 import tempfile
 import textwrap
@@ -189,9 +190,10 @@ def assign(chapter, dest=AUTOGRADER):
     out = dest / "dist" / chapter
     if out.exists():
         shutil.rmtree(out)
-    subprocess.run([sys.executable, "-m", "otter", "assign", "--no-run-tests", "--no-pdfs",
-                    str(src / f"{chapter}.ipynb"), str(out)], check=True, cwd=src,
-                   stdout=subprocess.DEVNULL)
+    from otter.assign import main as otter_assign  # noqa: PLC0415 (slow to import)
+
+    with contextlib.chdir(src), contextlib.redirect_stdout(io.StringIO()):
+        otter_assign(str(src / f"{chapter}.ipynb"), str(out), no_pdfs=True, no_run_tests=True)
     zips = sorted((out / "autograder").glob(f"{chapter}-autograder_*.zip"))
     shutil.copy2(zips[-1], dest / f"{chapter}-autograder.zip")
     (dest / "solutions").mkdir(exist_ok=True)
