@@ -49,6 +49,7 @@ sphinx:
     lab_links: book/_ext
     pdf_edition: book/_ext
     student_edition: book/_ext  # make student: the book without solutions (off here)
+    book_version: book/_ext
   config:
     math_numfig: false
     myst_heading_anchors: 3  # links to sections, such as [the design](lqr.md#the-design)
