@@ -66,7 +66,7 @@ class Question:
 
     @property
     def func(self):
-        return re.search(r"^def (\w+)\(", self.stub, re.M).group(1)
+        return re.search(r"^def (\w+)\(", textwrap.dedent(self.stub), re.M).group(1)
 
     def answer_cell(self, body):
         stub = textwrap.dedent(self.stub).strip("\n")
