@@ -62,8 +62,18 @@ def _config_inited(app, config):
         config.html_show_sourcelink = False
 
 
+def _page_context(app, pagename, templatename, context, doctree):
+    """No "source" download (there is no copy of the sources); the notebook download stays."""
+    if not app.config.student_edition:
+        return
+    for group in context.get("header_buttons", []):
+        if group.get("label") == "download-buttons":
+            group["buttons"] = [b for b in group["buttons"] if b.get("label") != "download-source-button"]
+
+
 def setup(app):
     app.add_config_value("student_edition", False, "env", types=[bool])
     app.connect("config-inited", _config_inited)
     app.add_transform(RemoveSolutions)
+    app.connect("html-page-context", _page_context, priority=503)  # after sphinx-book-theme's 501
     return {"version": "1.0", "parallel_read_safe": True, "parallel_write_safe": True}
