@@ -118,7 +118,7 @@ def master_cells(q):
                                               "below this exercise.*"),
                 _raw("# END SOLUTION"), _raw("# END QUESTION")]
     body = "# BEGIN SOLUTION\n" + textwrap.dedent(q.solution).strip() + "\n# END SOLUTION"
-    cells = [_raw(f"# BEGIN QUESTION\nname: {q.name}\npoints: {q.points}"),
+    cells = [_raw(f"# BEGIN QUESTION\nname: {q.name}\npoints: {q.points}\nall_or_nothing: true"),
              _raw("# BEGIN SOLUTION"),
              nbformat.v4.new_code_cell(ANSWER_HINT + "\n" + q.answer_cell(body)),
              _raw("# END SOLUTION"),
