@@ -8,7 +8,7 @@ solution functions' names and source, the solutions modules and the instructor's
 auto-graded questions.
 """
 
-import importlib
+import importlib.util
 import inspect
 import json
 import re
@@ -67,7 +67,9 @@ def solution_texts():
                 fragments.update(line.strip() for line in cell.source.splitlines()
                                  if len(line.strip()) >= 30 and '"' not in line and "\\" not in line)
     for name in MODULES:
-        module = importlib.import_module(name)
+        spec = importlib.util.spec_from_file_location(name, ROOT / "book" / f"{name}.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
         for fname in module.__all__:
             fragments.add(fname)
             for line in inspect.getsource(getattr(module, fname)).splitlines():
