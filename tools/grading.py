@@ -255,4 +255,8 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # run main() of the module the question files import (tools.grading), not of a second copy
+    # named __main__, whose Manual and Question classes would not be theirs
+    from tools.grading import main as _main
+
+    sys.exit(_main())
