@@ -125,8 +125,9 @@ def test_the_student_edition_has_every_exercise_and_no_solution(edition):
                 leaks.append((f.relative_to(edition), frag[:80]))
         if f.suffix == ".html":
             assert not re.search(r'href="[^"]*solutions(_\w+)?\.py"', text), f"{f}: links a solutions module"
-            assert "solution-start" not in text and 'class="solution' not in text, f"{f}: a solution block"
+            assert 'class="solution' not in text, f"{f}: a solution block (sphinx-exercise's solution node)"
         if f.suffix == ".ipynb":
+            assert "{solution-start}" not in text and "{solution-end}" not in text, f"{f}: a solution range"
             assert "BEGIN SOLUTION" not in text and "BEGIN TEST CONFIG" not in text
     assert not leaks, f"{len(leaks)} leaks, e.g. {leaks[:5]}"
     # every exercise is there, in the HTML and as a question of the chapter's notebook
