@@ -79,6 +79,7 @@ def _grade(tmp_path, nb, zip_path, name, chapter):
     return {k: s for k, (s, _) in grading.grade(folder / f"{chapter}.ipynb", zip_path, folder / "out").items()}
 
 
+@pytest.mark.chapters  # builds the edition / executes a chapter (slow)
 @pytest.mark.xdist_group(name="student")
 @pytest.mark.parametrize("chapter", E2E)
 def test_otter_grades_a_chapter(chapter, tmp_path):

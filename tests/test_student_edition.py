@@ -110,6 +110,7 @@ def _texts(root):
             yield f, f.read_text(encoding="utf8", errors="replace")
 
 
+@pytest.mark.chapters  # builds the edition / executes a chapter (slow)
 @pytest.mark.xdist_group(name="student")
 def test_the_student_edition_has_every_exercise_and_no_solution(edition):
     assert (edition / "book.pdf").stat().st_size > 100_000
