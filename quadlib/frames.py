@@ -2,10 +2,11 @@
 """Rotor layouts ("+", "x", H, hexa, octo, coaxial Y6, tilted rotors) and vehicle presets."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
-from .params import PLUS_SPIN, MultirotorParams
+from .params import PLUS_SPIN, MultirotorParams, as_multirotor
 
 __all__ = [
     "plus_frame",
@@ -154,21 +155,37 @@ def y6_frame(L, h, kF, kM, m, inertia, *, g=9.80665, speed_unit="rpm"):
 def without_rotor(params, i):
     """The same vehicle with rotor ``i`` (0-based) removed: a failed motor that makes no thrust.
 
+    The other rotors keep their positions, axes, spins and coefficients, in their order; mass,
+    inertia, gravity, speed unit and the effects (motor lag, rotor inertia, drag) are kept.
+
+    Parameters
+    ----------
+    params : MultirotorParams, QuadParams or mapping
+    i : int
+        Index of the failed rotor, 0..n-1.
+
     Raises
     ------
     ValueError
         If ``i`` is not a rotor index or the vehicle has only one rotor.
+
+    Examples
+    --------
+    >>> from quadlib import PAPER_PARAMS, without_rotor
+    >>> q = without_rotor(PAPER_PARAMS, 1)
+    >>> q.n, q.rotor_spin
+    (3, (1, -1, 1))
     """
+    params = as_multirotor(params)
     n = params.n
     if not (isinstance(i, (int, np.integer)) and 0 <= i < n):
         raise ValueError(f"i must be a rotor index in 0..{n - 1}, got {i!r}")
     if n == 1:
         raise ValueError("params has a single rotor; removing it leaves no vehicle")
     keep = [k for k in range(n) if k != i]
-    return MultirotorParams(
-        params.m, params.g, params.inertia, [params.rotor_positions[k] for k in keep],
-        [params.rotor_spin[k] for k in keep], [params.kF[k] for k in keep], [params.kM[k] for k in keep],
-        rotor_axes=[params.rotor_axes[k] for k in keep], speed_unit=params.speed_unit,
+    return replace(
+        params, rotor_positions=[params.rotor_positions[k] for k in keep], rotor_spin=[params.rotor_spin[k] for k in keep],
+        kF=[params.kF[k] for k in keep], kM=[params.kM[k] for k in keep], rotor_axes=[params.rotor_axes[k] for k in keep],
     )
 
 
