@@ -120,8 +120,11 @@ def ring_rotors(n, L, kF, kM, spins, first_angle=0, axes=None):
 
 
 def x_rotors(L, kF, kM):
-    """The "x" quad: the "+" quad turned by 45 degrees about E_3 (rotor 1 at 45 degrees, front right)."""
-    return ring_rotors(4, L, kF, kM, (1, -1, 1, -1), first_angle=sp.pi / 4)
+    """The "x" quad of ``quadlib.x_frame``: the "+" quad turned by 45 degrees about E_3, numbering and
+    spins kept (rotor 1 front right on +E_1, -E_2; 2 rear right; 3 front left; 4 rear left)."""
+    c = s = 1 / sp.sqrt(2)
+    turn = sp.Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    return [Rotor(turn * r.position, r.axis, r.spin, r.kF, r.kM) for r in plus_rotors(L, kF, kM)]
 
 
 # --------------------------------------------------------------------- the rigid body under a wrench
