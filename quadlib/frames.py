@@ -143,8 +143,9 @@ def octo_frame(L, kF, kM, m, inertia, *, spin=(1, -1) * 4, g=9.80665, speed_unit
 
 
 def y6_frame(L, h, kF, kM, m, inertia, *, g=9.80665, speed_unit="rpm"):
-    """A coaxial Y6: three arms 120 degrees apart (arm 1 on +E_1), an upper rotor at +h and a lower one
-    at -h on each [m]; rotors 1-3 are the upper ones, 4-6 the lower, each pair spinning oppositely."""
+    """A coaxial Y6: three arms 120 degrees apart (arm 1 on +E_1, numbered anticlockwise seen from above),
+    an upper rotor at +h and a lower one at -h on each [m]; rotors 1-3 are the upper ones, 4-6 the lower
+    (rotor k + 3 under rotor k), each pair spinning oppositely."""
     angles = 2 * np.pi * np.arange(3) / 3
     ring = np.stack([L * np.cos(angles), L * np.sin(angles)], axis=1)
     positions = np.vstack([np.column_stack([ring, np.full(3, h)]), np.column_stack([ring, np.full(3, -h)])])
