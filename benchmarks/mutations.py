@@ -80,6 +80,40 @@ MUTATIONS = [
      "return lambda t: w", "return lambda t: [-v for v in w]"),
     ("complex step of twice the size for the inputs (B doubled)", "quadlib/_effects.py", "def effects_jacobians",
      "U[nx + np.arange(n), np.arange(n)] += 1j * _H", "U[nx + np.arange(n), np.arange(n)] += 2j * _H"),
+    # presets, frame geometry and the numerical paths between checked points (issue 25)
+    ("preset digit: the Crazyflie's I11 16.571710 -> 16.517710 (x 1e-6 kg m^2)", "quadlib/frames.py", "_CF_INERTIA =",
+     "[[16.571710,", "[[16.517710,"),
+    ("preset digit: the Crazyflie's speed map b0 380.8359 -> 380.8539 rad/s", "quadlib/frames.py", "_FOERSTER_SPEED =",
+     "380.8359", "380.8539"),
+    ("preset digit: the Crazyflie's arm 0.046 -> 0.064 m", "quadlib/frames.py", "CRAZYFLIE_PARAMS = x_frame(",
+     "0.046,", "0.064,"),
+    ("preset digit: HEXA_PARAMS mass 2.3 -> 3.2 kg", "quadlib/frames.py", "HEXA_PARAMS = hexa_frame(",
+     "4.38e-9, 2.3,", "4.38e-9, 3.2,"),
+    ("preset digit: HEXA_PARAMS I22 0.045 -> 0.054 kg m^2", "quadlib/frames.py", "HEXA_PARAMS = hexa_frame(",
+     "(0.045, 0.045, 0.085)", "(0.045, 0.054, 0.085)"),
+    ("numbering direction: ring_frame numbers its rotors clockwise", "quadlib/frames.py", "def ring_frame",
+     "angles = first_angle + 2 * np.pi", "angles = first_angle - 2 * np.pi"),
+    ("turn direction: x_frame turns the '+' frame by -45 degrees", "quadlib/frames.py", "def x_frame",
+     "_rz(math.pi / 4)", "_rz(-math.pi / 4)"),
+    ("numbering direction: y6_frame numbers its arms clockwise", "quadlib/frames.py", "def y6_frame",
+     "angles = 2 * np.pi", "angles = -2 * np.pi"),
+    ("layer height: the Y6's lower rotors at -h/2 instead of -h", "quadlib/frames.py", "def y6_frame",
+     "np.full(3, -h)", "np.full(3, -h / 2)"),
+    ("tilt sense: ring_frame leans rotor 1 towards decreasing angle", "quadlib/frames.py", "def ring_frame",
+     "(signs * np.sin(tilt))", "(-signs * np.sin(tilt))"),
+    ("without_rotor keeps the first n - 1 axes instead of the axes of the kept rotors", "quadlib/frames.py",
+     "def without_rotor", "rotor_axes=[params.rotor_axes[k] for k in keep]", "rotor_axes=params.rotor_axes[:n - 1]"),
+    ("RK4 stage: the third stage state from k1 instead of k2 (batch integrator)", "quadlib/sim_batch.py", "def _rk4",
+     "x3 = xs + 0.5 * hh * k2", "x3 = xs + 0.5 * hh * k1"),
+    ("RK4 weights: k2 in place of k3 in the update (batch integrator)", "quadlib/sim_batch.py", "def _rk4",
+     "2.0 * k2 + 2.0 * k3 + k4", "2.0 * k2 + 2.0 * k2 + k4"),
+    ("RK4 stage time: the second stage evaluated at t instead of t + h/2 (batch integrator)", "quadlib/sim_batch.py",
+     "def _rk4", "k2, b2 = self._f(th(0.5), x2, idx)", "k2, b2 = self._f(th(0.0), x2, idx)"),
+    ("TVLQR interpolation: the nearest knot's gain instead of the linear interpolation", "quadlib/tvlqr.py",
+     "def gain", "return (1 - w) * self.K[k] + w * self.K[k + 1]", "return self.K[k] if w < 0.5 else self.K[k + 1]"),
+    ("yaw wrapping removed in the TVLQR error", "quadlib/tvlqr.py", "def __call__", "e[3] = _wrap(e[3])", "e[3] = e[3]"),
+    ("yaw wrapping removed in the hover LQR error", "quadlib/controllers.py", "def _error",
+     "e[..., 3] = (e[..., 3] + np.pi) % (2 * np.pi) - np.pi", "e[..., 3] = e[..., 3]"),
 ]
 
 FRESHNESS = "tests/test_codegen.py::test_committed_file_is_fresh"
@@ -98,7 +132,7 @@ def apply(root, file, anchor, old, new):
 
 
 #: Test files run first (the quick ones that check numbers); every other file follows.
-FIRST = ["test_params.py", "test_reference.py", "test_kinematics.py", "test_model.py", "test_simulation.py"]
+FIRST = ["test_params.py", "test_presets.py", "test_frame_geometry.py", "test_numerical_paths.py", "test_reference.py", "test_kinematics.py", "test_model.py", "test_simulation.py"]
 
 
 def test_files(root):
