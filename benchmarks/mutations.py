@@ -85,7 +85,7 @@ MUTATIONS = [
      "[[16.571710,", "[[16.517710,"),
     ("preset digit: the Crazyflie's speed map b0 380.8359 -> 380.8539 rad/s", "quadlib/frames.py", "_FOERSTER_SPEED =",
      "380.8359", "380.8539"),
-    ("preset digit: the Crazyflie's arm 0.046 -> 0.064 m", "quadlib/frames.py", "CRAZYFLIE_PARAMS = x_frame(",
+    ("preset digit: the Crazyflie's arm 0.046 -> 0.064 m", "quadlib/frames.py", "CRAZYFLIE_PARAMS = replace(x_frame(",
      "0.046,", "0.064,"),
     ("preset digit: HEXA_PARAMS mass 2.3 -> 3.2 kg", "quadlib/frames.py", "HEXA_PARAMS = hexa_frame(",
      "4.38e-9, 2.3,", "4.38e-9, 3.2,"),

@@ -179,6 +179,7 @@ def without_rotor(params, i):
     (3, (1, -1, 1))
     """
     params = as_multirotor(params)
+    params = getattr(params, "multirotor", params)  # a QuadParams: its plain copy, which replace() takes
     n = params.n
     if not (isinstance(i, (int, np.integer)) and 0 <= i < n):
         raise ValueError(f"i must be a rotor index in 0..{n - 1}, got {i!r}")

@@ -34,7 +34,7 @@ from quadlib import CRAZYFLIE_PARAMS, HEXA_PARAMS, PAPER_PARAMS, MultirotorParam
 
 #: Every constructor field of MultirotorParams; each preset below is compared on all of them.
 INIT_FIELDS = {"m", "g", "inertia", "rotor_positions", "rotor_spin", "kF", "kM", "rotor_axes", "speed_unit",
-               "tau_m", "rotor_inertia", "drag", "rotor_drag"}
+               "tau_m", "rotor_inertia", "drag", "rotor_drag", "speed_limits"}
 
 #: The effects the paper neglects: every preset leaves them off.
 NO_EFFECTS = {"tau_m": 0.0, "rotor_inertia": 0.0, "drag": (0.0, 0.0, 0.0), "rotor_drag": (0.0, 0.0)}
@@ -83,7 +83,7 @@ EQ29_SPINS = (1, -1, -1, 1)
 def test_paper_quad_as_multirotor_is_the_layout_of_eq29():
     table = dict(m=M, g=G, inertia=np.diag([I11, I22, I33]), rotor_positions=eq29_positions(L),
                  rotor_spin=EQ29_SPINS, kF=(K_F,) * 4, kM=(K_M,) * 4, rotor_axes=(E3,) * 4, speed_unit="rpm",
-                 **NO_EFFECTS)
+                 speed_limits=None, **NO_EFFECTS)
     assert_preset(PAPER_PARAMS.multirotor, table)
     assert quadlib.rotor_layout().spins.tolist() == list(EQ29_SPINS)
 
@@ -109,6 +109,10 @@ CF_SPEED_MAP = (0.04076521, 380.8359)  # omega = b1 c + b0 [rad/s]
 CF_TORQUE_RATIO = 0.005964552  # [m], torque over thrust
 CF_ARM = 0.046  # [m], 92 mm motor to motor
 CF_G = 9.81  # [m/s^2], the value the preset is built with (see the module docstring)
+CF_COMMAND_MAX = 65535  # the 16-bit motor command at full scale
+# [rad/s]: stopped, and the speed map at the full command (the preset's docstring: an extrapolation of
+# Förster's fit to the end of the command range; no measured top speed could be checked here)
+CF_SPEED_LIMITS = (0.0, CF_SPEED_MAP[0] * CF_COMMAND_MAX + CF_SPEED_MAP[1])
 
 
 def cf_hover_kF():
@@ -135,7 +139,7 @@ def test_crazyflie_every_field():
     np.testing.assert_allclose(p.kM, (CF_TORQUE_RATIO * kF,) * 4, rtol=1e-12)
     table = dict(m=CF_MASS, g=CF_G, inertia=CF_INERTIA, rotor_positions=x_positions(CF_ARM),
                  rotor_spin=(1, -1, -1, 1), kF=p.kF, kM=p.kM, rotor_axes=(E3,) * 4, speed_unit="rad/s",
-                 **NO_EFFECTS)
+                 speed_limits=CF_SPEED_LIMITS, **NO_EFFECTS)
     assert_preset(p, table, rtol_positions=1e-14)
 
 
@@ -149,7 +153,7 @@ def test_hexa_every_field():
     positions = [(HEXA["L"] * np.cos(a), HEXA["L"] * np.sin(a), 0.0) for a in angles]
     table = dict(m=HEXA["m"], g=G, inertia=np.diag(HEXA["inertia"]), rotor_positions=positions,
                  rotor_spin=(1, -1, 1, -1, 1, -1), kF=(K_F,) * 6, kM=(K_M,) * 6, rotor_axes=(E3,) * 6,
-                 speed_unit="rpm", **NO_EFFECTS)
+                 speed_unit="rpm", speed_limits=None, **NO_EFFECTS)
     assert_preset(HEXA_PARAMS, table, rtol_positions=1e-14)
 
 
