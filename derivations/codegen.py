@@ -27,9 +27,11 @@ import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 from sympy.printing.pycode import PythonCodePrinter
 
-__all__ = ["Spec", "specs", "render", "main", "TARGET"]
+__all__ = ["Spec", "specs", "estimation_specs", "render", "main", "TARGET", "ESTIMATION_TARGET"]
 
 TARGET = Path(__file__).resolve().parent.parent / "quadlib" / "_generated.py"
+#: The estimation chapter's functions, in a file of their own (sensor models and the EKF's model).
+ESTIMATION_TARGET = TARGET.with_name("_generated_estimation.py")
 
 
 @dataclass(frozen=True)
@@ -187,6 +189,69 @@ def specs():
     ]
 
 
+def estimation_specs():
+    """The functions of quadlib/_generated_estimation.py: the ideal IMU and the EKF's model."""
+    from . import estimation as es
+    from .symbols import STATE, g
+
+    E = es.ekf_model()
+    a_nz = [k for k in range(225) if E.A[k] != 0]
+    q_nz = [k for k in range(225) if E.Q[k] != 0]
+    Xy = (("X", es.EKF_STATE), ("y", es.EKF_INPUT), g)
+    return [
+        Spec(
+            "imu_ideal",
+            (("x", STATE), ("a", es.DDR), g),
+            es.imu_model(),
+            "The ideal IMU: accelerometer (specific force B^T (d2r/dt2 + g e_3) in body axes) [m/s^2] and "
+            "gyroscope (body rates Omega of Eq. 18) [rad/s]. Output shape (6,).",
+            "derivations.estimation.imu_model",
+        ),
+        Spec(
+            "ekf_process",
+            Xy,
+            E.f,
+            "The EKF's process model dX/dt = f(X, y), driven by the IMU readings y = (gyro, accel). "
+            "Output shape (15,).",
+            "derivations.estimation.ekf_model().f",
+        ),
+        Spec(
+            "ekf_jacobian",
+            Xy,
+            E.A,
+            "A = df/dX of the EKF's process model. Output shape (15, 15).",
+            "derivations.estimation.ekf_model().A",
+        ),
+        Spec(
+            "ekf_process_noise",
+            (("X", es.EKF_STATE), ("q", es.NOISE_DENSITIES)),
+            E.Q,
+            "The process-noise power spectral density G diag(q) G^T of the EKF, q the densities squared of "
+            "the gyroscope, accelerometer and the two bias random walks. Output shape (15, 15).",
+            "derivations.estimation.ekf_model().Q",
+        ),
+        Spec(
+            "ekf_terms",
+            (("X", es.EKF_STATE), ("y", es.EKF_INPUT), ("q", es.NOISE_DENSITIES), g),
+            sp.Matrix([*E.f, *[E.A[k] for k in a_nz], *[E.Q[k] for k in q_nz]]),
+            "One EKF step's terms from one common-subexpression pass: f (15 entries), then the structurally "
+            "non-zero entries of A and of G diag(q) G^T at the flat (row-major) indices of "
+            "ekf_terms_pattern. Output shape (%d,)." % (15 + len(a_nz) + len(q_nz)),
+            "derivations.estimation.ekf_model() (f, A, Q)",
+            flavours=("scalar",),
+        ),
+        Spec(
+            "ekf_terms_pattern",
+            (),
+            sp.Matrix([len(a_nz), *a_nz, *q_nz]),
+            "The layout of ekf_terms: the number of entries of A, then the flat indices into a (15, 15) "
+            "matrix of A's entries and of Q's. Output shape (%d,)." % (1 + len(a_nz) + len(q_nz)),
+            "derivations.estimation.ekf_model() (sparsity of A and Q)",
+            flavours=("scalar",),
+        ),
+    ]
+
+
 def _effects_specs(mr):
     """The state equation with the neglected effects, and one rotor's share of the rotor-drag matrix."""
     from . import effects as ef
@@ -310,6 +375,10 @@ _UNITS = {
     **dict.fromkeys(["h1", "h2", "h3"], "N m s"),
     **dict.fromkeys(["hd1", "hd2", "hd3"], "N m"),
     **dict.fromkeys(["rho1", "rho2", "rho3"], "m"),
+    **dict.fromkeys(["ddr1", "ddr2", "ddr3", "ba1", "ba2", "ba3"], "m/s^2"),
+    **dict.fromkeys(["w1", "w2", "w3", "bg1", "bg2", "bg3"], "rad/s"),
+    **dict.fromkeys(["v1", "v2", "v3"], "m/s"),
+    "qg": "rad^2/s", "qa": "m^2/s^3", "qbg": "rad^2/s^3", "qba": "m^2/s^5",
     "m": "kg",
     "g": "m/s^2",
     **dict.fromkeys(["I11", "I12", "I13", "I22", "I23", "I33"], "kg m^2"),
@@ -330,6 +399,8 @@ def _arg_doc(spec, flavour):
         else:
             parts.append(_with_unit(a))
     what = "floats" if flavour == "scalar" else "arrays that broadcast; sequences indexed first"
+    if not parts:
+        return "No arguments."
     return f"Arguments ({what}): " + "; ".join(parts) + "."
 
 
@@ -394,9 +465,10 @@ def _function(spec, flavour, printer):
     return "\n".join(lines)
 
 
-def render():
-    """The complete text of quadlib/_generated.py."""
-    all_specs = specs()
+def render(make_specs=None):
+    """The complete text of quadlib/_generated.py (or, with ``make_specs=estimation_specs``, of
+    quadlib/_generated_estimation.py)."""
+    all_specs = (make_specs or specs)()
     scalar = _ScalarPrinter()
     batch = _BatchPrinter()
     bodies = []
@@ -430,8 +502,16 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m derivations.codegen", description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="fail with a diff if the committed file is stale")
     parser.add_argument("--output", type=Path, default=TARGET, help="file to write or check")
+    parser.add_argument("--estimation-output", type=Path, default=ESTIMATION_TARGET,
+                        help="file of the estimation functions to write or check")
     args = parser.parse_args(argv)
-    text = render()
+    status = 0
+    for output, make_specs in ((args.output, specs), (args.estimation_output, estimation_specs)):
+        status = max(status, _write_or_check(argparse.Namespace(check=args.check, output=output), render(make_specs)))
+    return status
+
+
+def _write_or_check(args, text):
     if args.check:
         old = args.output.read_text() if args.output.exists() else ""
         if old != text:

@@ -51,6 +51,10 @@ from .simulation import (
     simulate_two_stage,
 )
 from .units import rad_s_to_rpm, rpm_to_rad_s
+from .sensors import Measurements, Sensors, imu, magnetometer, measure_flight
+from .estimation import ExtendedKalmanFilter, chi2_bounds, nees
+from .attitude import ComplementaryFilter, MahonyFilter, tilt_from_accel
+from .output_feedback import EstimatedStateController, lqg_hover
 
 __all__ = [
     "rotation_matrix",
@@ -120,6 +124,19 @@ __all__ = [
     "GeometricController",
     "tvlqr_tracking",
     "TrackingLQR",
+    "Sensors",
+    "Measurements",
+    "imu",
+    "magnetometer",
+    "measure_flight",
+    "ExtendedKalmanFilter",
+    "nees",
+    "chi2_bounds",
+    "ComplementaryFilter",
+    "MahonyFilter",
+    "tilt_from_accel",
+    "EstimatedStateController",
+    "lqg_hover",
 ]
 
 __version__ = "0.1.0"

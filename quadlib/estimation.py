@@ -1,0 +1,239 @@
+# The extended Kalman filter of the estimation chapter: IMU propagation of attitude, position, velocity and
+# biases with the generated Jacobians, position and yaw updates, one vehicle or a batch of Monte Carlo runs.
+"""``ExtendedKalmanFilter`` and its consistency measures (NEES, NIS and their chi-square bounds)."""
+
+import math
+
+import numpy as np
+
+from . import _generated_estimation as gen
+from ._validate import finite_array
+from .params import as_multirotor
+from .sensors import Sensors
+
+__all__ = ["EKF_STATE_NAMES", "ExtendedKalmanFilter", "nees", "chi2_bounds", "wrap_angle"]
+
+#: The 15 entries of the EKF's full state X, with units.
+EKF_STATE_NAMES = ("psi [rad]", "theta [rad]", "phi [rad]", "r1 [m]", "r2 [m]", "r3 [m]", "v1 [m/s]",
+                   "v2 [m/s]", "v3 [m/s]", "bg1 [rad/s]", "bg2 [rad/s]", "bg3 [rad/s]", "ba1 [m/s^2]",
+                   "ba2 [m/s^2]", "ba3 [m/s^2]")
+#: The measured entries of X: position r1, r2, r3, then yaw psi.
+_MEASURED = (3, 4, 5, 0)
+
+
+def wrap_angle(a):
+    """Angle(s) [rad] wrapped to [-pi, pi)."""
+    return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
+
+
+class ExtendedKalmanFilter:
+    """EKF for attitude, position, velocity and IMU biases, propagated by the IMU and corrected by
+    motion capture (position and yaw).
+
+    The process model, derived in ``derivations.estimation``, is
+    d(psi, theta, phi)/dt = J^-1 (w - b_g), dr/dt = v, dv/dt = B (a - b_a) - g e_3, with constant
+    biases driven by random walks. It is discretised by one Euler step per IMU sample:
+    X+ = X + dt f(X, y), F = I + dt A, P+ = F P F^T + dt G diag(q) G^T. An update with z = (r, psi)
+    applies the Kalman gain K = P H^T (H P H^T + R)^-1.
+
+    The filter estimates X[idx]: attitude, position, velocity, gyroscope bias and the accelerometer
+    bias along ``accel_bias_axes``. At hover the horizontal accelerometer biases cannot be told from
+    a tilt (the pair is not observable), so by default only the vertical one is estimated.
+
+    Parameters
+    ----------
+    sensors : Sensors
+        Noise densities, bias random walks, rates and measurement noise the filter assumes.
+    params : MultirotorParams, QuadParams or mapping
+        The vehicle (only ``g`` enters); kept as ``.params``.
+    x0 : array_like, shape (15,) or (N, 15), optional
+        Initial estimate of the full state (see ``EKF_STATE_NAMES``); default zero but r3 = 3 m. A
+        batch (N, 15) runs N filters at once (Monte Carlo).
+    P0 : array_like, shape (n, n), optional
+        Initial covariance of the estimated entries; default diag of (0.05 rad, 0.05 m, 0.05 m/s,
+        0.01 rad/s, 0.05 m/s^2) squared.
+    accel_bias_axes : tuple of int, optional
+        Body axes (0, 1, 2) whose accelerometer bias is estimated; default (2,).
+
+    Attributes
+    ----------
+    x : ndarray, shape (15,) or (N, 15)
+        The estimate of the full state (entries not estimated stay at their initial values).
+    P : ndarray, shape (n, n) or (N, n, n)
+        Covariance of X[idx], n = 12 + len(accel_bias_axes).
+    idx : ndarray of int, shape (n,)
+        Entries of X that are estimated.
+    params, sensors
+    """
+
+    def __init__(self, sensors, params, x0=None, P0=None, accel_bias_axes=(2,)):
+        if not isinstance(sensors, Sensors):
+            raise ValueError(f"sensors must be a quadlib.Sensors, got {type(sensors).__name__}")
+        self.params = params
+        self.sensors = sensors
+        self._g = as_multirotor(params).g
+        axes = tuple(int(a) for a in accel_bias_axes)
+        if any(a not in (0, 1, 2) for a in axes) or len(set(axes)) != len(axes):
+            raise ValueError(f"accel_bias_axes must be distinct body axes among 0, 1, 2, got {accel_bias_axes!r}")
+        self.idx = np.array(list(range(12)) + [12 + a for a in sorted(axes)])
+        n = self.idx.size
+        if x0 is None:
+            x0 = np.zeros(15)
+            x0[5] = 3.0
+        x0 = finite_array("x0", x0)
+        if x0.shape[-1:] != (15,) or x0.ndim > 2:
+            raise ValueError(f"x0 must have shape (15,) or (N, 15), got shape {x0.shape}")
+        self.x = x0.copy()
+        if P0 is None:
+            sd = np.r_[[0.05] * 3, [0.05] * 3, [0.05] * 3, [0.01] * 3, [0.05] * (n - 12)]
+            P0 = np.diag(sd**2)
+        P0 = finite_array("P0", P0)
+        if P0.shape[-2:] != (n, n):
+            raise ValueError(f"P0 must have shape ({n}, {n}) (or (N, {n}, {n})), got shape {P0.shape}")
+        self.P = np.broadcast_to(P0, x0.shape[:-1] + (n, n)).copy()
+        self._q = (sensors.gyro_density**2, sensors.accel_density**2, sensors.gyro_bias_walk**2,
+                   sensors.accel_bias_walk**2)
+        self._R = np.diag([sensors.position_std**2] * 3 + [sensors.yaw_std**2])
+        self._ix = np.ix_(self.idx, self.idx)
+        self._meas = np.array([int(np.nonzero(self.idx == k)[0][0]) for k in _MEASURED])
+        self._meas_ix = np.ix_(self._meas, self._meas)
+        self._meas_list = self._meas.tolist()
+        self._r_list = self._R.diagonal().tolist()
+        self._eye = np.eye(n)
+        # the scalar path: one generated call gives f and the non-zero entries of A and Q
+        pattern = gen.ekf_terms_pattern_scalar().astype(int)
+        na = pattern[0]
+        where = np.full(225, -1)
+        where[(self.idx[:, None] * 15 + self.idx[None, :]).ravel()] = np.arange(n * n)
+        self._a_take, self._a_put = self._scatter(15 + np.arange(na), where[pattern[1:1 + na]])
+        self._q_take, self._q_put = self._scatter(15 + na + np.arange(pattern.size - 1 - na), where[pattern[1 + na:]])
+        self.rates = np.zeros(x0.shape[:-1] + (3,))
+
+    @staticmethod
+    def _scatter(take, put):
+        keep = put >= 0
+        return take[keep], put[keep]
+
+    @property
+    def batch(self):
+        """True when the filter runs N estimates at once."""
+        return self.x.ndim == 2
+
+    def predict(self, gyro, accel, dt):
+        """Propagate the estimate over one IMU interval dt [s] with the readings gyro [rad/s], accel [m/s^2].
+
+        ``gyro`` and ``accel`` have shape (3,) or, for a batch, (N, 3). Also sets ``rates``, the
+        estimated Euler angle rates (dpsi, dtheta, dphi) [rad/s] at the start of the interval.
+        """
+        g, q = self._g, self._q
+        if not self.batch:
+            terms = gen.ekf_terms_scalar(self.x.tolist(), [*gyro, *accel], q, g)
+            f = terms[:15]
+            n = self.idx.size
+            F = self._eye.copy()
+            F.flat[self._a_put] += dt * terms[self._a_take]
+            Qd = np.zeros((n, n))
+            Qd.flat[self._q_put] = dt * terms[self._q_take]
+            self.rates = f[:3]
+            self.x = self.x + dt * f
+            self.P = F @ self.P @ F.T + Qd
+            return self
+        else:
+            X = self.x.T
+            y = np.concatenate([np.broadcast_to(gyro, self.x.shape[:1] + (3,)),
+                                np.broadcast_to(accel, self.x.shape[:1] + (3,))], axis=1).T
+            f = gen.ekf_process_batch(X, y, g)
+            A = gen.ekf_jacobian_batch(X, y, g)[:, self.idx][:, :, self.idx]
+            Qc = gen.ekf_process_noise_batch(X, q)[:, self.idx][:, :, self.idx]
+        self.rates = f[..., :3]
+        f[..., 12:] = 0.0
+        self.x = self.x + dt * f
+        F = self._eye + dt * A
+        self.P = F @ self.P @ np.swapaxes(F, -1, -2) + dt * Qc
+        return self
+
+    def update(self, position, yaw):
+        """Correct with a motion-capture sample: position [m], shape (3,) or (N, 3), and yaw [rad].
+
+        Returns
+        -------
+        nu : ndarray, shape (4,) or (N, 4)
+            The innovation z - h(x) (yaw wrapped to [-pi, pi)) [m, m, m, rad].
+        S : ndarray, shape (4, 4) or (N, 4, 4)
+            Its covariance H P H^T + R.
+        """
+        if not self.batch:
+            return self._update_one(position, yaw)
+        z = np.concatenate([np.asarray(position, dtype=float), np.asarray(yaw, dtype=float)[..., None]], axis=-1)
+        nu = z - self.x[..., list(_MEASURED)]
+        nu[..., 3] = wrap_angle(nu[..., 3])
+        PHt = self.P[..., :, self._meas]
+        S = PHt[:, self._meas] + self._R
+        K = np.swapaxes(np.linalg.solve(S, np.swapaxes(PHt, 1, 2)), 1, 2)
+        self.x[:, self.idx] += np.einsum("nij,nj->ni", K, nu)
+        self.P = self.P - K @ np.swapaxes(PHt, 1, 2)
+        self.P = 0.5 * (self.P + np.swapaxes(self.P, -1, -2))
+        return nu, S
+
+    def _update_one(self, position, yaw):
+        """The update of one filter as four scalar updates in turn (exact for the diagonal R), which
+        needs no matrix inverse: for each measured entry m, K = P[:, m] / (P[m, m] + r_m)."""
+        x, P, idx = self.x, self.P, self.idx
+        S = P[self._meas_ix] + self._R
+        r1, r2, r3 = position
+        z = (float(r1), float(r2), float(r3), float(yaw))
+        nu = np.array([z[0] - x[3], z[1] - x[4], z[2] - x[5], (z[3] - x[0] + math.pi) % (2 * math.pi) - math.pi])
+        for j, (m, full, r) in enumerate(zip(self._meas_list, _MEASURED, self._r_list)):
+            innovation = z[j] - x[full]  # after the corrections by the entries before j
+            if j == 3:
+                innovation = (innovation + math.pi) % (2 * math.pi) - math.pi
+            row = P[m]
+            k = row / (row[m] + r)
+            x[idx] += k * innovation
+            P = P - np.multiply.outer(k, row)
+        self.P = P
+        return nu, S
+
+    def gain(self):
+        """The Kalman gain K = P H^T (H P H^T + R)^-1 [state units per m or rad] at the current P, shape
+        (n, 4) (or (N, n, 4)); the gain the next update applies."""
+        PHt = self.P[..., :, self._meas]
+        S = self.P[..., self._meas[:, None], self._meas] + self._R
+        return np.swapaxes(np.linalg.solve(S, np.swapaxes(PHt, -1, -2)), -1, -2)
+
+    def state12(self, gyro=None):
+        """The estimate in the book's 12-state order: (dpsi, dtheta, dphi, psi, theta, phi, r, dr/dt).
+
+        The angle rates are J^-1 (w - b_g) of the gyroscope reading ``gyro`` [rad/s] (default: the one
+        of the last ``predict``). Shape (12,) or (N, 12).
+        """
+        if gyro is not None:
+            if self.batch:
+                y = np.concatenate([np.broadcast_to(gyro, self.x.shape[:1] + (3,)), np.zeros((len(self.x), 3))], 1)
+                rates = gen.ekf_process_batch(self.x.T, y.T, self._g)[:, :3]
+            else:
+                rates = gen.ekf_process_scalar(self.x.tolist(), [*gyro, 0.0, 0.0, 0.0], self._g)[:3]
+        else:
+            rates = self.rates
+        return np.concatenate([rates, self.x[..., 0:9]], axis=-1)
+
+
+def nees(error, P):
+    """Normalised estimation error squared e^T P^-1 e, for errors (..., n) and covariances (..., n, n)."""
+    e = np.asarray(error, dtype=float)
+    return np.einsum("...i,...i->...", e, np.linalg.solve(P, e[..., None])[..., 0])
+
+
+def chi2_bounds(dof, runs, probability=0.95):
+    """Two-sided bounds for the average over ``runs`` runs of a chi-square(dof) statistic.
+
+    The sum of ``runs`` independent chi-square(dof) variables is chi-square(runs dof); dividing its
+    (1 - p)/2 and (1 + p)/2 quantiles by ``runs`` gives the interval the average lies in with
+    probability p when the filter is consistent.
+    """
+    from scipy.stats import chi2
+
+    if runs < 1 or dof < 1:
+        raise ValueError(f"dof and runs must be positive integers, got {dof!r}, {runs!r}")
+    lo, hi = chi2.ppf([(1 - probability) / 2, (1 + probability) / 2], dof * runs)
+    return float(lo / runs), float(hi / runs)
