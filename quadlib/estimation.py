@@ -11,7 +11,7 @@ from ._validate import finite_array
 from .params import as_multirotor
 from .sensors import Sensors
 
-__all__ = ["EKF_STATE_NAMES", "ExtendedKalmanFilter", "nees", "chi2_bounds", "wrap_angle"]
+__all__ = ["EKF_STATE_NAMES", "ExtendedKalmanFilter", "filter_flight", "nees", "chi2_bounds", "wrap_angle"]
 
 #: The 15 entries of the EKF's full state X, with units.
 EKF_STATE_NAMES = ("psi [rad]", "theta [rad]", "phi [rad]", "r1 [m]", "r2 [m]", "r3 [m]", "v1 [m/s]",
@@ -237,3 +237,43 @@ def chi2_bounds(dof, runs, probability=0.95):
         raise ValueError(f"dof and runs must be positive integers, got {dof!r}, {runs!r}")
     lo, hi = chi2.ppf([(1 - probability) / 2, (1 + probability) / 2], dof * runs)
     return float(lo / runs), float(hi / runs)
+
+
+def filter_flight(ekf, measurements):
+    """Run ``ekf`` along recorded measurements: predict with each IMU sample, update with each
+    motion-capture sample, as ``EstimatedStateController`` does in flight.
+
+    Parameters
+    ----------
+    ekf : ExtendedKalmanFilter
+        Initialised at the first IMU time; a batch filter of N runs takes a list of N ``Measurements``
+        with the same times (one per seed).
+    measurements : Measurements or list of Measurements
+
+    Returns
+    -------
+    dict
+        ``x`` (K, [N,] 15) the estimates and ``P`` (K, [N,] n, n) their covariances after each IMU time
+        [s] ``t`` (K,); ``nu`` (M, [N,] 4) and ``S`` (M, [N,] 4, 4) the innovations and their
+        covariances at the motion-capture times.
+    """
+    ms = measurements if isinstance(measurements, (list, tuple)) else [measurements]
+    if ekf.batch != isinstance(measurements, (list, tuple)) or (ekf.batch and len(ms) != len(ekf.x)):
+        raise ValueError("a batch filter of N runs needs a list of N Measurements; a single filter one Measurements")
+    m0 = ms[0]
+    stack = (lambda name: np.stack([getattr(m, name) for m in ms], axis=1)) if ekf.batch else (
+        lambda name: getattr(m0, name))
+    gyro, accel, pos, yaw = stack("gyro"), stack("accel"), stack("position"), stack("yaw")
+    dt = 1.0 / m0.sensors.imu_rate
+    every = m0.sensors.mocap_every
+    xs, Ps, nus, Ss = [], [], [], []
+    for k in range(m0.t.size):
+        if k:
+            ekf.predict(gyro[k - 1], accel[k - 1], dt)
+        if k % every == 0:
+            nu, S = ekf.update(pos[k // every], yaw[k // every])
+            nus.append(nu)
+            Ss.append(S)
+        xs.append(ekf.x.copy())
+        Ps.append(ekf.P.copy())
+    return dict(t=m0.t, x=np.array(xs), P=np.array(Ps), nu=np.array(nus), S=np.array(Ss))

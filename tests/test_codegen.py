@@ -22,10 +22,20 @@ def test_committed_file_is_fresh():
 
 
 def test_output_is_identical_under_different_hash_seeds():
-    script = "import sys; from derivations.codegen import render; sys.stdout.write(render())"
+    script = ("import sys; from derivations.codegen import render, estimation_specs; "
+              "sys.stdout.write(render() + '\\f' + render(estimation_specs))")
     outs = {run(["-c", script], PYTHONHASHSEED=seed).stdout for seed in ("0", "1", "4242")}
     assert len(outs) == 1
-    assert outs.pop() == codegen.TARGET.read_text()
+    main, estimation = outs.pop().split("\f")
+    assert main == codegen.TARGET.read_text()
+    assert estimation == codegen.ESTIMATION_TARGET.read_text()
+
+
+def test_check_fails_on_a_stale_estimation_file(tmp_path):
+    stale = tmp_path / "_generated_estimation.py"
+    stale.write_text(codegen.ESTIMATION_TARGET.read_text().replace("cos(", "sin(", 1))
+    proc = run(["-m", "derivations.codegen", "--check", "--estimation-output", str(stale)])
+    assert proc.returncode == 1 and "stale" in proc.stderr and "@@" in proc.stdout
 
 
 def test_check_fails_with_a_diff_on_a_stale_file(tmp_path):
@@ -41,9 +51,10 @@ def test_check_fails_with_a_diff_on_a_stale_file(tmp_path):
 
 
 def test_header_says_generated_and_do_not_edit():
-    head = codegen.TARGET.read_text().splitlines()[:3]
-    assert "derivations.codegen" in head[0]
-    assert "Do not edit" in head[1]
+    for target in (codegen.TARGET, codegen.ESTIMATION_TARGET):
+        head = target.read_text().splitlines()[:3]
+        assert "derivations.codegen" in head[0]
+        assert "Do not edit" in head[1]
 
 
 def test_quadlib_imports_without_sympy():
