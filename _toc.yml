@@ -21,6 +21,7 @@ parts:
       - file: book/other_frames
       - file: book/trajectories
       - file: book/neglected_effects
+      - file: book/estimation
   - caption: Appendix
     numbered: true
     chapters:
