@@ -94,6 +94,10 @@ ALLOWED = {
         "2.0": "the product's name, Crazyflie 2.0", "1": "the chosen disturbances: 1 m offset, 1 cm band",
         "30": "the chosen tilt of the control chapter's recovery, 30 deg",
     },
+    "book/estimation": {
+        "2.1": "the product's name, Crazyflie 2.1", "0.5": "the chosen disturbance, a 0.5 m offset",
+        "95": "the chosen probability of the chi-square interval, 95 %",
+    },
     "book/mechanics_check": {
         "89": "the chosen end of the tested pitch range",
     },
