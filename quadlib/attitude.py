@@ -2,6 +2,8 @@
 # complementary filter on SO(3) with gyroscope-bias estimation; both run one vehicle or a batch.
 """``ComplementaryFilter`` and ``MahonyFilter``: attitude from gyroscope and accelerometer."""
 
+import math
+
 import numpy as np
 
 from ._validate import finite_array
@@ -75,6 +77,13 @@ def _skew(v):
 def so3_exp(v):
     """The rotation exp([v]_x) by Rodrigues' formula, v [rad] of shape (..., 3) -> (..., 3, 3)."""
     v = np.asarray(v, dtype=float)
+    if v.shape == (3,):  # one rotation: plain floats, several times faster than the batch path below
+        x, y, z = v.tolist()
+        th2 = x * x + y * y + z * z
+        th = math.sqrt(th2)
+        a, b = (1.0 - th2 / 6, 0.5 - th2 / 24) if th < 1e-8 else (math.sin(th) / th, (1 - math.cos(th)) / th2)
+        K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+        return np.eye(3) + a * K + b * (K @ K)
     th = np.linalg.norm(v, axis=-1)[..., None, None]
     K = _skew(v)
     small = th < 1e-8
