@@ -96,7 +96,7 @@ class MahonyFilter:
     """Mahony's nonlinear complementary filter on SO(3) with gyroscope-bias estimation.
 
     With R the estimate of Arnold's operator B (body to stationary), v = R^T e_3 the direction gravity
-    should show in body axes and a_n = a / |a| the measured one, the correction is
+    should show in body axes and a_n = a / norm(a) the measured one, the correction is
     w_mes = a_n x v. Each step (Mahony et al. 2008, Eq. 48, explicit form)::
 
         b   <- b - k_I w_mes dt
