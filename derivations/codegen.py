@@ -378,7 +378,7 @@ _UNITS = {
     **dict.fromkeys(["ddr1", "ddr2", "ddr3", "ba1", "ba2", "ba3"], "m/s^2"),
     **dict.fromkeys(["w1", "w2", "w3", "bg1", "bg2", "bg3"], "rad/s"),
     **dict.fromkeys(["v1", "v2", "v3"], "m/s"),
-    "qg": "rad^2/s", "qa": "m^2/s^3", "qbg": "rad^2/s^3", "qba": "m^2/s^5",
+    "q_g": "rad^2/s", "q_a": "m^2/s^3", "q_bg": "rad^2/s^3", "q_ba": "m^2/s^5",
     "m": "kg",
     "g": "m/s^2",
     **dict.fromkeys(["I11", "I12", "I13", "I22", "I23", "I33"], "kg m^2"),

@@ -72,7 +72,7 @@ EKF_INPUT = (*GYRO, *ACCEL)
 #: The white noises that drive it: gyroscope, accelerometer, and the two bias random walks.
 EKF_NOISE = sp.symbols("ng1:4 na1:4 nbg1:4 nba1:4", real=True)
 #: Their power spectral densities (the squares of the noise densities), one per sensor axis group.
-NOISE_DENSITIES = sp.symbols("qg qa qbg qba", positive=True)
+NOISE_DENSITIES = sp.symbols("q_g q_a q_bg q_ba", positive=True)
 
 
 def specific_force(B, rdd, g=g):

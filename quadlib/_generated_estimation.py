@@ -490,14 +490,14 @@ def ekf_process_noise_scalar(X, q):
 
     Generated from ``derivations.estimation.ekf_model().Q``. Arguments (floats): X = (psi [rad],
     theta [rad], phi [rad], r1 [m], r2 [m], r3 [m], v1 [m/s], v2 [m/s], v3 [m/s], bg1 [rad/s],
-    bg2 [rad/s], bg3 [rad/s], ba1 [m/s^2], ba2 [m/s^2], ba3 [m/s^2]); q = (qg [rad^2/s], qa
-    [m^2/s^3], qbg [rad^2/s^3], qba [m^2/s^5]).
+    bg2 [rad/s], bg3 [rad/s], ba1 [m/s^2], ba2 [m/s^2], ba3 [m/s^2]); q = (q_g [rad^2/s], q_a
+    [m^2/s^3], q_bg [rad^2/s^3], q_ba [m^2/s^5]).
     """
     psi, theta, phi, r1, r2, r3, v1, v2, v3, bg1, bg2, bg3, ba1, ba2, ba3 = X
-    qg, qa, qbg, qba = q
-    _c0 = qg/cos(theta)**2
+    q_g, q_a, q_bg, q_ba = q
+    _c0 = q_g/cos(theta)**2
     _c1 = _c0*sin(theta)
-    return array([[_c0, 0, _c1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, qg, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [_c1, 0, _c0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, qa, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, qa, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, qa, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, qbg, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, qbg, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, qbg, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, qba, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, qba, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, qba]])
+    return array([[_c0, 0, _c1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, q_g, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [_c1, 0, _c0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, q_a, 0, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, q_a, 0, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, q_a, 0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, q_bg, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, q_bg, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, q_bg, 0, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, q_ba, 0, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, q_ba, 0], [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, q_ba]])
 
 
 def ekf_process_noise_batch(X, q):
@@ -506,13 +506,13 @@ def ekf_process_noise_batch(X, q):
     Generated from ``derivations.estimation.ekf_model().Q``. Arguments (arrays that broadcast;
     sequences indexed first): X = (psi [rad], theta [rad], phi [rad], r1 [m], r2 [m], r3 [m], v1
     [m/s], v2 [m/s], v3 [m/s], bg1 [rad/s], bg2 [rad/s], bg3 [rad/s], ba1 [m/s^2], ba2 [m/s^2],
-    ba3 [m/s^2]); q = (qg [rad^2/s], qa [m^2/s^3], qbg [rad^2/s^3], qba [m^2/s^5]).
+    ba3 [m/s^2]); q = (q_g [rad^2/s], q_a [m^2/s^3], q_bg [rad^2/s^3], q_ba [m^2/s^5]).
     """
     psi, theta, phi, r1, r2, r3, v1, v2, v3, bg1, bg2, bg3, ba1, ba2, ba3 = X
-    qg, qa, qbg, qba = q
-    _c0 = qg/numpy.cos(theta)**2
+    q_g, q_a, q_bg, q_ba = q
+    _c0 = q_g/numpy.cos(theta)**2
     _c1 = _c0*numpy.sin(theta)
-    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(theta), numpy.shape(qg), numpy.shape(qa), numpy.shape(qbg), numpy.shape(qba)) + (15, 15), dtype=numpy.result_type(theta, qg, qa, qbg, qba, 0.0))
+    out = numpy.empty(numpy.broadcast_shapes(numpy.shape(theta), numpy.shape(q_g), numpy.shape(q_a), numpy.shape(q_bg), numpy.shape(q_ba)) + (15, 15), dtype=numpy.result_type(theta, q_g, q_a, q_bg, q_ba, 0.0))
     out[..., 0, 0] = _c0
     out[..., 0, 1] = 0
     out[..., 0, 2] = _c1
@@ -529,7 +529,7 @@ def ekf_process_noise_batch(X, q):
     out[..., 0, 13] = 0
     out[..., 0, 14] = 0
     out[..., 1, 0] = 0
-    out[..., 1, 1] = qg
+    out[..., 1, 1] = q_g
     out[..., 1, 2] = 0
     out[..., 1, 3] = 0
     out[..., 1, 4] = 0
@@ -609,7 +609,7 @@ def ekf_process_noise_batch(X, q):
     out[..., 6, 3] = 0
     out[..., 6, 4] = 0
     out[..., 6, 5] = 0
-    out[..., 6, 6] = qa
+    out[..., 6, 6] = q_a
     out[..., 6, 7] = 0
     out[..., 6, 8] = 0
     out[..., 6, 9] = 0
@@ -625,7 +625,7 @@ def ekf_process_noise_batch(X, q):
     out[..., 7, 4] = 0
     out[..., 7, 5] = 0
     out[..., 7, 6] = 0
-    out[..., 7, 7] = qa
+    out[..., 7, 7] = q_a
     out[..., 7, 8] = 0
     out[..., 7, 9] = 0
     out[..., 7, 10] = 0
@@ -641,7 +641,7 @@ def ekf_process_noise_batch(X, q):
     out[..., 8, 5] = 0
     out[..., 8, 6] = 0
     out[..., 8, 7] = 0
-    out[..., 8, 8] = qa
+    out[..., 8, 8] = q_a
     out[..., 8, 9] = 0
     out[..., 8, 10] = 0
     out[..., 8, 11] = 0
@@ -657,7 +657,7 @@ def ekf_process_noise_batch(X, q):
     out[..., 9, 6] = 0
     out[..., 9, 7] = 0
     out[..., 9, 8] = 0
-    out[..., 9, 9] = qbg
+    out[..., 9, 9] = q_bg
     out[..., 9, 10] = 0
     out[..., 9, 11] = 0
     out[..., 9, 12] = 0
@@ -673,7 +673,7 @@ def ekf_process_noise_batch(X, q):
     out[..., 10, 7] = 0
     out[..., 10, 8] = 0
     out[..., 10, 9] = 0
-    out[..., 10, 10] = qbg
+    out[..., 10, 10] = q_bg
     out[..., 10, 11] = 0
     out[..., 10, 12] = 0
     out[..., 10, 13] = 0
@@ -689,7 +689,7 @@ def ekf_process_noise_batch(X, q):
     out[..., 11, 8] = 0
     out[..., 11, 9] = 0
     out[..., 11, 10] = 0
-    out[..., 11, 11] = qbg
+    out[..., 11, 11] = q_bg
     out[..., 11, 12] = 0
     out[..., 11, 13] = 0
     out[..., 11, 14] = 0
@@ -705,7 +705,7 @@ def ekf_process_noise_batch(X, q):
     out[..., 12, 9] = 0
     out[..., 12, 10] = 0
     out[..., 12, 11] = 0
-    out[..., 12, 12] = qba
+    out[..., 12, 12] = q_ba
     out[..., 12, 13] = 0
     out[..., 12, 14] = 0
     out[..., 13, 0] = 0
@@ -721,7 +721,7 @@ def ekf_process_noise_batch(X, q):
     out[..., 13, 10] = 0
     out[..., 13, 11] = 0
     out[..., 13, 12] = 0
-    out[..., 13, 13] = qba
+    out[..., 13, 13] = q_ba
     out[..., 13, 14] = 0
     out[..., 14, 0] = 0
     out[..., 14, 1] = 0
@@ -737,7 +737,7 @@ def ekf_process_noise_batch(X, q):
     out[..., 14, 11] = 0
     out[..., 14, 12] = 0
     out[..., 14, 13] = 0
-    out[..., 14, 14] = qba
+    out[..., 14, 14] = q_ba
     return out
 
 
@@ -747,12 +747,12 @@ def ekf_terms_scalar(X, y, q, g):
     Generated from ``derivations.estimation.ekf_model() (f, A, Q)``. Arguments (floats): X =
     (psi [rad], theta [rad], phi [rad], r1 [m], r2 [m], r3 [m], v1 [m/s], v2 [m/s], v3 [m/s],
     bg1 [rad/s], bg2 [rad/s], bg3 [rad/s], ba1 [m/s^2], ba2 [m/s^2], ba3 [m/s^2]); y = (w1
-    [rad/s], w2 [rad/s], w3 [rad/s], a1 [m/s^2], a2 [m/s^2], a3 [m/s^2]); q = (qg [rad^2/s], qa
-    [m^2/s^3], qbg [rad^2/s^3], qba [m^2/s^5]); g [m/s^2].
+    [rad/s], w2 [rad/s], w3 [rad/s], a1 [m/s^2], a2 [m/s^2], a3 [m/s^2]); q = (q_g [rad^2/s],
+    q_a [m^2/s^3], q_bg [rad^2/s^3], q_ba [m^2/s^5]); g [m/s^2].
     """
     psi, theta, phi, r1, r2, r3, v1, v2, v3, bg1, bg2, bg3, ba1, ba2, ba3 = X
     w1, w2, w3, a1, a2, a3 = y
-    qg, qa, qbg, qba = q
+    q_g, q_a, q_bg, q_ba = q
     _c0 = -bg2 + w2
     _c1 = sin(phi)
     _c2 = cos(theta)
@@ -799,9 +799,9 @@ def ekf_terms_scalar(X, y, q, g):
     _c43 = -_c24
     _c44 = _c2*_c7
     _c45 = _c1*_c2
-    _c46 = _c33*qg
+    _c46 = _c33*q_g
     _c47 = _c12*_c46
-    return array([_c5 + _c9, _c10 - _c11, _c12*_c5 + _c12*_c9 - bg1 + w1, v1, v2, v3, _c25, _c16*_c30 + _c21*_c28 + _c27, _c1*_c2*_c21 + _c16*_c2*_c7 - _c31 - g, 0, 0, 0, 0, 0, 0, _c32*_c34 + _c34*_c35, _c36 - _c37, -_c4, -_c8, -_c38, -_c7, _c1, _c32*_c39 + _c35*_c39 + _c38, _c12*_c36 - _c12*_c37, -1, -_c12*_c4, -_c12*_c8, 1, 1, 1, _c16*_c29 + _c21*_c40 - _c27, -_c14*_c31 + _c19*_c42 + _c23*_c41, _c16*_c43 + _c20*_c21, -_c15, _c43, -_c20, _c25, -_c17*_c31 + _c18*_c41 + _c22*_c42, _c16*_c40 + _c21*_c30, -_c26, _c40, _c29, -_c1*_c12*_c21 - _c12*_c16*_c7 - _c13*_c2, -_c16*_c45 + _c21*_c44, _c12, -_c45, -_c44, _c46, _c47, qg, _c47, _c46, qa, qa, qa, qbg, qbg, qbg, qba, qba, qba])
+    return array([_c5 + _c9, _c10 - _c11, _c12*_c5 + _c12*_c9 - bg1 + w1, v1, v2, v3, _c25, _c16*_c30 + _c21*_c28 + _c27, _c1*_c2*_c21 + _c16*_c2*_c7 - _c31 - g, 0, 0, 0, 0, 0, 0, _c32*_c34 + _c34*_c35, _c36 - _c37, -_c4, -_c8, -_c38, -_c7, _c1, _c32*_c39 + _c35*_c39 + _c38, _c12*_c36 - _c12*_c37, -1, -_c12*_c4, -_c12*_c8, 1, 1, 1, _c16*_c29 + _c21*_c40 - _c27, -_c14*_c31 + _c19*_c42 + _c23*_c41, _c16*_c43 + _c20*_c21, -_c15, _c43, -_c20, _c25, -_c17*_c31 + _c18*_c41 + _c22*_c42, _c16*_c40 + _c21*_c30, -_c26, _c40, _c29, -_c1*_c12*_c21 - _c12*_c16*_c7 - _c13*_c2, -_c16*_c45 + _c21*_c44, _c12, -_c45, -_c44, _c46, _c47, q_g, _c47, _c46, q_a, q_a, q_a, q_bg, q_bg, q_bg, q_ba, q_ba, q_ba])
 
 
 def ekf_terms_pattern_scalar():
