@@ -44,7 +44,7 @@ def main():
         "EKF update": lambda: ekf.update(r, 0.0),
         f"EKF batch step, N = {N} (per run)": batch_step,
         "Mahony step": lambda: mahony.update(w, a, 0.002),
-    }, rounds=40, number=200)
+    }, rounds=300, number=20)  # short batches: on a busy machine a long batch is preempted more often
     base = best["state_derivative (baseline)"]
     print("per call (best of interleaved rounds); ratio to state_derivative")
     for name, t in best.items():

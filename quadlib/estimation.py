@@ -97,8 +97,6 @@ class ExtendedKalmanFilter:
         self._ix = np.ix_(self.idx, self.idx)
         self._meas = np.array([int(np.nonzero(self.idx == k)[0][0]) for k in _MEASURED])
         self._meas_ix = np.ix_(self._meas, self._meas)
-        self._meas_list = self._meas.tolist()
-        self._r_list = self._R.diagonal().tolist()
         self._eye = np.eye(n)
         # the scalar path: one generated call gives f and the non-zero entries of A and Q
         pattern = gen.ekf_terms_pattern_scalar().astype(int)
@@ -176,22 +174,17 @@ class ExtendedKalmanFilter:
         return nu, S
 
     def _update_one(self, position, yaw):
-        """The update of one filter as four scalar updates in turn (exact for the diagonal R), which
-        needs no matrix inverse: for each measured entry m, K = P[:, m] / (P[m, m] + r_m)."""
-        x, P, idx = self.x, self.P, self.idx
-        S = P[self._meas_ix] + self._R
+        """The update of one filter, Eq. (11.f), with H a selection: P H^T = P[:, m], S = P[m, m] + R."""
+        x, P, meas = self.x, self.P, self._meas
         r1, r2, r3 = position
-        z = (float(r1), float(r2), float(r3), float(yaw))
-        nu = np.array([z[0] - x[3], z[1] - x[4], z[2] - x[5], (z[3] - x[0] + math.pi) % (2 * math.pi) - math.pi])
-        for j, (m, full, r) in enumerate(zip(self._meas_list, _MEASURED, self._r_list)):
-            innovation = z[j] - x[full]  # after the corrections by the entries before j
-            if j == 3:
-                innovation = (innovation + math.pi) % (2 * math.pi) - math.pi
-            row = P[m]
-            k = row / (row[m] + r)
-            x[idx] += k * innovation
-            P = P - np.multiply.outer(k, row)
-        self.P = P
+        nu = np.array([float(r1) - x[3], float(r2) - x[4], float(r3) - x[5],
+                       (float(yaw) - x[0] + math.pi) % (2 * math.pi) - math.pi])
+        PHt = P[:, meas]
+        S = PHt[meas] + self._R
+        K = np.linalg.solve(S, PHt.T).T
+        x[self.idx] += K @ nu
+        P = P - K @ PHt.T
+        self.P = 0.5 * (P + P.T)
         return nu, S
 
     def gain(self):
