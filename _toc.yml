@@ -22,6 +22,7 @@ parts:
       - file: book/trajectories
       - file: book/neglected_effects
       - file: book/cascaded_pid
+      - file: book/estimation
   - caption: Appendix
     numbered: true
     chapters:

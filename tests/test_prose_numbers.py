@@ -106,6 +106,10 @@ ALLOWED = {
         "5": "the chosen 5 s of flight", "11.1": "a figure number", "11.4": "a figure number", "11.6": "a figure number",
         "90": "the chosen yaw turn, 90 deg",
     },
+    "book/estimation": {
+        "2.1": "the product's name, Crazyflie 2.1", "0.5": "the chosen disturbance, a 0.5 m offset",
+        "95": "the chosen probability of the chi-square interval, 95 %",
+    },
     "book/mechanics_check": {
         "89": "the chosen end of the tested pitch range",
     },
