@@ -74,6 +74,7 @@ browser:
 
 # The student edition, from the execution cache of the instructor's book (tools/student.py).
 student: $(STAMP) latex
+	$(BIN)/python tools/execute_chapters.py --jobs 2
 	$(BIN)/python -m tools.student
 
 autograder: $(STAMP)

@@ -11,9 +11,11 @@ auto-graded questions.
 import importlib.util
 import inspect
 import json
+import os
 import re
 import shutil
 import subprocess
+import sys
 import textwrap
 
 import pytest
@@ -23,7 +25,6 @@ from tools import grading, student
 from .conftest import ROOT
 
 CHAPTERS = student.chapters()
-OUT = ROOT / "_build" / "student"
 MODULES = sorted(p.stem for p in (ROOT / "book").glob("solutions*.py"))
 
 
@@ -89,14 +90,20 @@ def solution_texts():
 
 
 @pytest.fixture(scope="module")
-def edition():
-    """The student edition, built from the execution cache (executes nothing when it hits)."""
-    if not (ROOT / "_build" / ".jupyter_cache").exists():
-        pytest.skip("no execution cache: build the book first")
+def edition(built_book, book_source):
+    """The student edition (``make student``), built in the session's scratch copy of the book from
+    the execution cache that the chapter tests and the instructor's book read: it executes nothing."""
     if shutil.which("xelatex") is None:
+        if os.environ.get("CI"):
+            pytest.fail("the PDF edition needs xelatex; `make test` installs Debian's TeX Live as root")
         pytest.skip("the PDF edition needs xelatex (make latex)")
-    assert student.main([]) == 0
-    return OUT
+    proc, _ = built_book
+    assert proc.returncode == 0, "the instructor's book did not build"
+    run = subprocess.run([sys.executable, "-m", "tools.student"], cwd=book_source, capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": str(book_source)})
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    assert "Executing notebook" not in run.stdout + run.stderr, "the student edition executed a chapter"
+    return book_source / "_build" / "student"
 
 
 def _texts(root):
@@ -111,7 +118,7 @@ def _texts(root):
 
 
 @pytest.mark.chapters  # builds the edition / executes a chapter (slow)
-@pytest.mark.xdist_group(name="student")
+@pytest.mark.xdist_group(name="book")
 def test_the_student_edition_has_every_exercise_and_no_solution(edition):
     assert (edition / "book.pdf").stat().st_size > 100_000
     fragments = solution_texts()
