@@ -42,6 +42,7 @@ from .symbols import (
 )
 
 __all__ = [
+    "Tex",
     "abbreviate",
     "latex",
     "matrix_equation",
@@ -84,6 +85,23 @@ def _short_symbols():
     return out
 
 
+class Tex(str):
+    """LaTeX without delimiters, as the builders below return it.
+
+    A ``str``, so that it composes into larger equations (f-strings, ``+``, :func:`equation`);
+    shown on its own (the last expression of a cell, or through :func:`prose`) it is display math,
+    never LaTeX source printed as text.
+    """
+
+    __slots__ = ()
+
+    def _repr_latex_(self):
+        return f"$$\n{self}\n$$"
+
+    def __repr__(self):
+        return str(self)
+
+
 def abbreviate(expr):
     """Write cos(psi) as c psi, sin(theta) as s theta, ... as the paper does (Eq. 4).
 
@@ -96,12 +114,12 @@ def abbreviate(expr):
 def latex(expr):
     """vlatex (dots for time derivatives) of the abbreviated expression, with k_{F1}, I_{11}, ..."""
     expr = sp.sympify(expr).xreplace(_PLAIN_TO_TIME)
-    return vlatex(abbreviate(expr), symbol_names=_NAMES_TEX)
+    return Tex(vlatex(abbreviate(expr), symbol_names=_NAMES_TEX))
 
 
 def matrix_equation(lhs, M):
     """``lhs = M`` as LaTeX, with abbreviated entries."""
-    return f"{lhs} = {latex(sp.Matrix(M))}"
+    return Tex(f"{lhs} = {latex(sp.Matrix(M))}")
 
 
 def _pull_sign(c):
@@ -124,7 +142,7 @@ def vector_equation(lhs, components, basis):
         body = latex(c)
         term = rf"\left({body}\right) {b}" if isinstance(c, sp.Add) else rf"{body}\, {b}"
         rows.append(f"{lhs} &= {term}" if k == 0 else f"&{sign} {term}")
-    return r"\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}"
+    return Tex(r"\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}")
 
 
 def sum_lines(lhs, expr):
@@ -137,7 +155,7 @@ def sum_lines(lhs, expr):
             sign, term = "-", -term
         body = latex(term)
         rows.append(f"{lhs} &= {body}" if k == 0 else f"&\\quad {sign} {body}")
-    return r"\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}"
+    return Tex(r"\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}")
 
 
 def entries(name, M, *, skip_zero=False, upper=False):
@@ -157,7 +175,7 @@ def entries(name, M, *, skip_zero=False, upper=False):
                 continue
             index = f"{i + 1}{j + 1}" if M.cols > 1 else f"{i + 1}"
             rows.append(f"{name}_{{{index}}} &= {latex(M[i, j])}")
-    return r"\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}"
+    return Tex(r"\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}")
 
 
 _PAPER_LABEL = re.compile(r"-eq(\d+)$")
@@ -216,7 +234,7 @@ def array_equation(lhs, A, *, decimals=4, unit=None):
     rows = A[None, :] if A.ndim == 1 else A
     body = r" \\ ".join(" & ".join(f"{round(v, decimals) + 0.0:.{decimals}f}" for v in r) for r in rows)
     unit_tex = rf"\ \text{{{unit}}}" if unit else ""
-    return rf"{lhs} = \begin{{bmatrix}} {body} \end{{bmatrix}}{unit_tex}"
+    return Tex(rf"{lhs} = \begin{{bmatrix}} {body} \end{{bmatrix}}{unit_tex}")
 
 
 def equation(tex, label=None):
@@ -272,10 +290,13 @@ def prose(text):
     """A sentence whose figures are computed, as Markdown output of the cell that computes them.
 
     The book and JupyterLab both render it; tag the cell ``remove-input`` in the book. Use it
-    with f-strings and :func:`quantity` instead of typing a number into a Markdown cell.
+    with f-strings and :func:`quantity` instead of typing a number into a Markdown cell. A
+    :class:`Tex` on its own (e.g. ``prose(matrix_equation("A", A))``) is shown as display math.
     """
     from IPython.display import Markdown
 
+    if isinstance(text, Tex):  # a bare equation from the builders: display math, not LaTeX source as text
+        text = f"$$\n{text}\n$$"
     return Markdown(text)
 
 
@@ -285,12 +306,43 @@ def _math_for_html(text):
     return re.sub(r"\$([^$]+)\$", r"\\(\1\\)", text)
 
 
+_MATH_SPAN = re.compile(r"(\$[^$]+\$)")
+
+
+def _markdown_cell(text):
+    """A table cell as MyST Markdown: ``|`` escaped for the pipe table, as ``\\vert`` in math."""
+    parts = _MATH_SPAN.split(str(text).replace("\n", " "))
+    return "".join(
+        p.replace(r"\|", r"\Vert ").replace("|", r"\vert ") if k % 2 else p.replace("|", r"\|")
+        for k, p in enumerate(parts)
+    )
+
+
+_MD_ALIGN = {"left": ":--", "right": "--:", "center": ":-:"}
+
+
+def _markdown_table(header, rows, caption=None, align=None):
+    """The same table as a MyST pipe table: what the PDF edition typesets (myst-nb gives the LaTeX
+    builder ``text/markdown`` before ``text/plain``, and cannot use ``text/html``)."""
+    align = align or ["left"] + ["right"] * (len(header) - 1)
+    lines = ["| " + " | ".join(_markdown_cell(h) for h in header) + " |",
+             "|" + "|".join(_MD_ALIGN[a] for a in align) + "|"]
+    lines += ["| " + " | ".join(_markdown_cell(c) for c in r) + " |" for r in rows]
+    text = "\n".join(lines)
+    return f"{caption}\n\n{text}" if caption else text
+
+
 class _Html:
-    def __init__(self, html, plain):
-        self._html, self._plain = html, plain
+    """A table: HTML for the book and JupyterLab, MyST Markdown for the PDF, aligned text elsewhere."""
+
+    def __init__(self, html, plain, markdown=None):
+        self._html, self._plain, self._markdown = html, plain, markdown
 
     def _repr_html_(self):
         return self._html
+
+    def _repr_markdown_(self):
+        return self._markdown
 
     def __repr__(self):
         return self._plain
@@ -337,14 +389,16 @@ def table(rows, header, *, caption=None, align=None):
     Returns
     -------
     object
-        Rendered as ``text/html`` in the book and in JupyterLab, as aligned text elsewhere.
+        Rendered as ``text/html`` in the book and in JupyterLab, as a Markdown (pipe) table with
+        math in the PDF edition, as aligned text elsewhere.
     """
     rows = [list(r) for r in rows]
     header = list(header)
     for k, r in enumerate(rows):
         if len(r) != len(header):
             raise ValueError(f"rows[{k}] has {len(r)} cells, header has {len(header)}")
-    return _Html(_html_table(header, rows, caption, align), _plain_table(header, rows))
+    return _Html(_html_table(header, rows, caption, align), _plain_table(header, rows),
+                 _markdown_table(header, rows, caption, align))
 
 
 def _is_symbolic(x):
@@ -414,7 +468,8 @@ def agreement_table(rows, *, strict=True, caption=None):
             raise AssertionError(f"rows[{k}]: {derived} does not agree with {reference} ({largest})")
     html = _html_table(header, [[*r[:4], "✓ yes" if ok else "✗ no"] for r, ok in zip(out, agrees)],
                        caption, ["left", "left", "right", "right", "center"])
-    result = _Html(html, _plain_table(header, out))
+    result = _Html(html, _plain_table(header, out),
+                   _markdown_table(header, out, caption, ["left", "left", "right", "right", "center"]))
     result.agrees, result.all_agree = agrees, all(agrees)
     return result
 
