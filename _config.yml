@@ -55,6 +55,8 @@ sphinx:
     nb_merge_streams: true
     nb_render_markdown_format: myst  # Markdown outputs (display.prose) get $math$, as in JupyterLab
     nb_ipywidgets_js: {}  # widget cells are for Jupyter; the static book loads no widget JS from a CDN
+    html_static_path: [book/_ext/static]
+    html_css_files: [quadbook.css]  # code cells wrap long lines rather than clip them
     html_context:
       default_mode: light  # an empty default makes the theme log a console error
     napoleon_numpy_docstring: true
