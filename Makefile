@@ -29,7 +29,7 @@ $(STAMP): requirements.lock pyproject.toml
 
 # JupyterLab opens the MyST chapters as notebooks (jupytext) with MyST rendering (jupyterlab-myst);
 # the settings live in lab/overrides.json. tests/test_lab.py starts the server with this same line.
-LAB_FLAGS := --LabApp.app_settings_dir=$(CURDIR)/lab $(if $(filter 0,$(shell id -u)),--allow-root)
+LAB_FLAGS := --LabApp.app_settings_dir=$(CURDIR)/lab --config=$(CURDIR)/lab/jupyter_server_config.py $(if $(filter 0,$(shell id -u)),--allow-root)
 
 test: $(STAMP) browser latex
 	$(BIN)/python -m pytest -n 2 --dist loadgroup

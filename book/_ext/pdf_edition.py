@@ -10,8 +10,9 @@
 - A SymPy result printed by a code cell is shrunk to the line width when it is wider.
 - An animation cannot play on paper: its output becomes a still (a frame of the film, taken from
   the executed notebook in the execution cache) and a sentence saying where the live version is.
-- Each HTML page's download menu offers the book's PDF when ``_build/latex/book.pdf`` exists
-  at HTML build time; the file is copied next to the HTML as ``book.pdf``.
+- Each HTML page's download menu offers the book's PDF ("Whole book (PDF)", instead of the theme's
+  print-this-page ".pdf") when ``_build/latex/book.pdf`` exists at HTML build time; the file is
+  copied next to the HTML as ``book.pdf``. Without it, the print entry reads "This page (print)".
 """
 
 import base64
@@ -170,15 +171,35 @@ def _pdf_source(app):
     return Path(app.outdir).parent / "latex" / PDF_NAME
 
 
+#: The menu entries, named for what they give (the theme's own ".pdf" is the browser's print dialog).
+BOOK_PDF_TEXT = "Whole book (PDF)"
+PRINT_TEXT = "This page (print)"
+
+
 def _download_menu(app, pagename, templatename, context, doctree):
-    if app.builder.format != "html" or not _pdf_source(app).exists():
+    """One PDF entry in the download menu: the book's PDF when it exists, else printing the page.
+
+    sphinx-book-theme's entry ".pdf" opens the print dialog; next to the book's PDF a reader saw
+    two PDFs (".pdf" and "book.pdf") with no way to tell them apart.
+    """
+    if app.builder.format != "html":
         return
+    have_book = _pdf_source(app).exists()
     for group in context.get("header_buttons", []):
-        if group.get("label") == "download-buttons":
-            group["buttons"].append({
+        if group.get("label") != "download-buttons":
+            continue
+        buttons = group["buttons"]
+        for button in list(buttons):
+            if button.get("label") == "download-pdf-button":
+                if have_book:
+                    buttons.remove(button)
+                else:
+                    button["text"] = PRINT_TEXT
+        if have_book:
+            buttons.append({
                 "type": "link",
                 "url": context["pathto"](PDF_NAME, 1),
-                "text": "book.pdf",
+                "text": BOOK_PDF_TEXT,
                 "tooltip": "Download the whole book as PDF",
                 "icon": "fas fa-book",
                 "label": "download-book-pdf-button",
