@@ -9,11 +9,11 @@ what the server hands to JupyterLab, without touching the files:
   never has one (jupytext keeps only ``kernelspec`` and ``jupytext`` in the header). The
   notebook is served with the ``language_info`` of its kernel, which is the Python that runs
   this server, so JupyterLab finds nothing to change.
-- A solution's cells showed under its folded "Solution" box, since JupyterLab shows each cell
-  on its own. Every cell between ``{solution-start}`` and ``{solution-end}`` is served folded
-  (``metadata.jupyter.source_hidden``, and ``outputs_hidden`` for code cells); a click on a
-  fold opens it. ``book/jupytext.toml`` keeps the ``jupyter`` cell metadata out of the file on
-  save, so a saved chapter is unchanged byte for byte.
+- A solution's code cells showed under its folded "Solution" box, since JupyterLab shows each
+  cell on its own. Every code cell between ``{solution-start}`` and ``{solution-end}`` is served
+  folded (``metadata.jupyter.source_hidden`` and ``outputs_hidden``); a click on a fold opens it.
+  ``book/jupytext.toml`` keeps the ``jupyter`` cell metadata out of the file on save, so a saved
+  chapter is unchanged byte for byte.
 """
 
 import re
@@ -21,13 +21,9 @@ import platform
 
 from jupytext import TextFileContentsManager
 
-# A solution in a chapter: ```{solution-start} label ... ``` and ```{solution-end} ```. jupytext
-# splits Markdown at code cells only, so one Markdown cell may hold the end of a solution, the
-# next exercise and the start of its solution; such cells are cut at those fences while served.
-START_BLOCK = re.compile(r"^```\{solution-start\}[^\n]*\n(?:[^\n]*\n)*?```[ \t]*$", re.M)
-END_FENCE = re.compile(r"^```\{solution-end\}", re.M)
-#: Cell metadata of a piece cut from the Markdown cell before it: the text that joined them.
-JOINED = "quadbook_joined"
+# A solution in a chapter runs from ```{solution-start} label ... ``` to ```{solution-end}. jupytext
+# cuts Markdown at code cells only, so a fence may sit anywhere in a Markdown cell.
+FENCE = re.compile(r"^```\{solution-(start|end)\}", re.M)
 
 
 def language_info():
@@ -43,73 +39,24 @@ def language_info():
     }
 
 
-def _cuts(text):
-    """Where a Markdown cell is cut: after each solution-start block, before each solution-end."""
-    cuts = [m.end() for m in START_BLOCK.finditer(text)] + [m.start() for m in END_FENCE.finditer(text)]
-    return sorted(k for k in set(cuts) if 0 < k < len(text))
-
-
-def split_solutions(cells):
-    """The cells with Markdown cut at solution boundaries; a piece records the text joining it."""
-    out = []
-    for cell in cells:
-        if cell["cell_type"] != "markdown":
-            out.append(cell)
-            continue
-        text = cell["source"]
-        bounds = [0] + _cuts(text) + [len(text)]
-        pieces = [text[i:j] for i, j in zip(bounds, bounds[1:])]
-        carry, first = "", True
-        for k, piece in enumerate(pieces):
-            last = k == len(pieces) - 1
-            if not piece.strip():
-                carry += piece
-                continue
-            lead = "" if first else piece[: len(piece) - len(piece.lstrip("\n"))]
-            body = piece[len(lead):]
-            trail = "" if last else body[len(body.rstrip("\n")):]
-            body = body[: len(body) - len(trail)]
-            if first:
-                new = dict(cell, source=body)
-            else:
-                new = {"cell_type": "markdown", "id": f"{cell.get('id', 'md')}-{k}",
-                       "metadata": {"jupyter": {JOINED: carry + lead}}, "source": body}
-            out.append(new)
-            carry, first = trail, False
-        if carry and out:  # whitespace after the last piece (jupytext strips it; kept all the same)
-            out[-1]["source"] += carry
-    return out
-
-
 def fold_solutions(cells):
-    """Mark every cell inside a solution folded; return the number of cells folded."""
+    """Fold the code cells of every solution (input and output); return how many were folded.
+
+    A code cell belongs to a solution when the last solution fence before it is a start.
+    Markdown cells stay as they are: one may hold the end of a solution, the next exercise and
+    the start of its solution, and JupyterLab does not render a folded Markdown cell at all.
+    """
     inside, folded = False, 0
     for cell in cells:
-        text = cell["source"].lstrip()
-        if cell["cell_type"] == "markdown" and END_FENCE.match(text):
-            inside = False
-        if inside:
+        if cell["cell_type"] == "markdown":
+            fences = FENCE.findall(cell["source"])
+            if fences:
+                inside = fences[-1] == "start"
+        elif inside:
             hidden = cell["metadata"].setdefault("jupyter", {})
-            hidden["source_hidden"] = True
-            if cell["cell_type"] == "code":
-                hidden["outputs_hidden"] = True
+            hidden["source_hidden"] = hidden["outputs_hidden"] = True
             folded += 1
-        starts = list(START_BLOCK.finditer(text)) if cell["cell_type"] == "markdown" else []
-        if starts and not END_FENCE.search(text, starts[-1].end()):
-            inside = True
     return folded
-
-
-def join_solutions(cells):
-    """Undo :func:`split_solutions`: each piece goes back onto the Markdown cell before it."""
-    out = []
-    for cell in cells:
-        joined = cell.get("metadata", {}).get("jupyter", {}).get(JOINED)
-        if joined is not None and out and out[-1]["cell_type"] == "markdown" and cell["cell_type"] == "markdown":
-            out[-1]["source"] = out[-1]["source"] + joined + cell["source"]
-            continue
-        out.append(cell)
-    return out
 
 
 class ChapterContentsManager(TextFileContentsManager):
@@ -121,14 +68,8 @@ class ChapterContentsManager(TextFileContentsManager):
             nb = model["content"]
             if "language_info" not in nb["metadata"] and nb["metadata"].get("kernelspec", {}).get("language") == "python":
                 nb["metadata"]["language_info"] = language_info()
-            nb["cells"] = split_solutions(nb["cells"])
             fold_solutions(nb["cells"])
         return model
-
-    def save(self, model, path=""):
-        if model.get("type") == "notebook" and path.endswith(".md") and model.get("content"):
-            model["content"]["cells"] = join_solutions(model["content"]["cells"])
-        return super().save(model, path)
 
 
 c = get_config()  # noqa: F821 (traitlets config files get get_config from the loader)

@@ -3,11 +3,10 @@
 ``make lab`` serves the chapters through ``lab/jupyter_server_config.py``'s contents manager.
 Checked here, first without a browser on every chapter, then in JupyterLab in Chromium on one:
 
-* every cell of a solution, as the test finds the solutions in the file itself (the text between
-  ``{solution-start}`` and ``{solution-end}``, code cells included), is served folded, and nothing
-  outside a solution is;
-* a chapter opened and saved through that contents manager keeps its bytes, so folding cuts and
-  rejoins Markdown without a trace;
+* every code cell of a solution, as the test finds the solutions in the file itself (the text
+  between ``{solution-start}`` and ``{solution-end}``), is served folded, input and output, and
+  no other cell is (Markdown cells are not folded: JupyterLab does not render a folded one);
+* a chapter opened and saved through that contents manager keeps its bytes;
 * in JupyterLab the chapter's tab carries no unsaved-changes mark after opening and after the
   kernel has started, the folded inputs and outputs are placeholders, and no solution code shows
   in an editor.
@@ -50,40 +49,24 @@ def solution_text(path):
     return re.findall(r"```\{solution-start\}[^\n]*\n(?:[^\n]*\n)*?```\n(.*?)\n```\{solution-end\}", text, re.S)
 
 
-def folded_text(cells):
-    """What a reader sees folded: the source of every cell marked hidden, in order."""
-    return [c["source"] for c in cells if c["metadata"].get("jupyter", {}).get("source_hidden")]
+def folded(cells):
+    return [c for c in cells if c["metadata"].get("jupyter", {}).get("source_hidden")]
+
+
+def served_cells(path):
+    cells = [dict(c, metadata=dict(c["metadata"])) for c in jupytext.read(path).cells]
+    served()["fold_solutions"](cells)
+    return cells
 
 
 @pytest.mark.parametrize("path", notebook_chapters(), ids=lambda p: p.stem)
-def test_solutions_and_nothing_else_are_served_folded(path):
-    cm = served()
-    nb = jupytext.read(path)
-    cells = cm["split_solutions"]([dict(c, metadata=dict(c["metadata"])) for c in nb.cells])
-    cm["fold_solutions"](cells)
+def test_the_code_of_every_solution_and_nothing_else_is_served_folded(path):
     solutions = solution_text(path)
-    hidden = folded_text(cells)
-    # every character of every solution lies in a folded cell, and folded cells hold nothing else
-    inside = "\n".join(solutions)
-    for source in hidden:
-        assert source.strip() in inside, f"{path.stem}: folded but not in a solution: {source[:80]!r}"
-    for body in solutions:
-        rest = body
-        for source in hidden:
-            rest = rest.replace(source.strip(), "")
-        rest = re.sub(r"```\{code-cell\}[^\n]*\n(?:---\n.*?---\n|(?::[^\n]*\n)*)\n?", "", rest, flags=re.S)
-        assert not rest.replace("```", "").strip(), f"{path.stem}: left open in a solution: {rest.strip()[:120]!r}"
-    code_in_solutions = sum(b.count("```{code-cell}") for b in solutions)
-    folded_code = [c for c in cells if c["cell_type"] == "code" and c["metadata"].get("jupyter", {}).get("outputs_hidden")]
-    assert len(folded_code) == code_in_solutions
-
-
-def test_cutting_and_rejoining_keeps_every_cell():
-    cm = served()
-    for path in notebook_chapters():
-        nb = jupytext.read(path)
-        cells = cm["split_solutions"]([dict(c, metadata=dict(c["metadata"])) for c in nb.cells])
-        assert [c["source"] for c in cm["join_solutions"](cells)] == [c.source for c in nb.cells], path.stem
+    in_solutions = [m.group(1).strip() for body in solutions
+                    for m in re.finditer(r"```\{code-cell\}[^\n]*\n(?:---\n.*?---\n|(?::[^\n]*\n)+\n)?(.*?)\n```", body, re.S)]
+    hidden = folded(served_cells(path))
+    assert [c["source"].strip() for c in hidden] == in_solutions
+    assert all(c["cell_type"] == "code" and c["metadata"]["jupyter"]["outputs_hidden"] for c in hidden)
 
 
 def test_a_chapter_saved_through_the_lab_contents_manager_keeps_its_bytes(tmp_path, monkeypatch):
@@ -96,7 +79,7 @@ def test_a_chapter_saved_through_the_lab_contents_manager_keeps_its_bytes(tmp_pa
     for f in (path, ROOT / "book" / "jupytext.toml"):
         shutil.copy(f, tmp_path / "book" / f.name)
     model = served()["ChapterContentsManager"](root_dir=str(tmp_path / "book")).get(path.name)
-    assert folded_text(model["content"]["cells"]), "nothing folded: the test would not test the rejoining"
+    assert folded(model["content"]["cells"]), "nothing folded: the save would not test the filter"
     assert model["content"]["metadata"]["language_info"]["name"] == "python"
     lab_save(tmp_path / "book", path.name)
     assert (tmp_path / "book" / path.name).read_text() == path.read_text()
@@ -116,11 +99,8 @@ _STATE = """() => {
 
 def test_a_chapter_opens_unmodified_with_its_solutions_folded(lab):  # noqa: F811
     base, context, outside = lab
-    cm = served()
-    cells = cm["split_solutions"]([dict(c, metadata=dict(c["metadata"])) for c in jupytext.read(ROOT / f"{CHAPTER}.md").cells])
-    cm["fold_solutions"](cells)
-    n_folded = len(folded_text(cells))
-    n_code = sum(1 for c in cells if c["metadata"].get("jupyter", {}).get("outputs_hidden"))
+    n_folded = len(folded(served_cells(ROOT / f"{CHAPTER}.md")))
+    assert n_folded
     page = _open(context, base, CHAPTER)
     try:
         opened = page.evaluate(_STATE)
@@ -131,7 +111,7 @@ def test_a_chapter_opens_unmodified_with_its_solutions_folded(lab):  # noqa: F81
         page.close()
     assert opened["dirty"] == 0, "the chapter is marked modified as soon as it opens"
     assert started["dirty"] == 0, "the chapter is marked modified once its kernel has started"
-    assert started["inputs"] == n_folded and started["outputs"] == n_code, started
+    assert started["inputs"] == n_folded and started["outputs"] == n_folded, started
     shown = [t for t in started["code"] if "solutions." in t]
     assert not shown, f"solution code shown in an editor: {shown[:2]}"
     assert not outside
