@@ -321,14 +321,37 @@ def _markdown_cell(text):
 _MD_ALIGN = {"left": ":--", "right": "--:", "center": ":-:"}
 
 
+def _printed_length(text):
+    """Rough width of a cell in characters as typeset: math about half its source, markup none."""
+    parts = _MATH_SPAN.split(str(text))
+    return sum(len(p) / 2 if k % 2 else len(p.replace("**", "").replace("`", "")) for k, p in enumerate(parts))
+
+
+def _column_widths(header, rows):
+    """Relative column widths: each column gets its longest unbreakable word, and a share of its
+    mean length, so that LaTeX wraps long cells instead of squeezing one-word columns."""
+    widths = []
+    for k in range(len(header)):
+        cells = [str(header[k])] + [str(r[k]) for r in rows]
+        words = [w for c in cells for w in _MATH_SPAN.sub(lambda m: "x" * int(len(m.group(0)) / 2), c).split()]
+        longest = max((len(w.replace("**", "")) for w in words), default=1)
+        mean = sum(_printed_length(c) for c in cells) / len(cells)
+        widths.append(max(longest + 2, round(min(mean, 40))))
+    return widths
+
+
 def _markdown_table(header, rows, caption=None, align=None):
-    """The same table as a MyST pipe table: what the PDF edition typesets (myst-nb gives the LaTeX
-    builder ``text/markdown`` before ``text/plain``, and cannot use ``text/html``)."""
+    """The same table as MyST Markdown: what the PDF edition typesets (myst-nb gives the LaTeX
+    builder ``text/markdown`` before ``text/plain``, and cannot use ``text/html``).
+
+    A pipe table inside a ``{table}`` directive whose ``:widths:`` follow the cells' lengths.
+    """
     align = align or ["left"] + ["right"] * (len(header) - 1)
     lines = ["| " + " | ".join(_markdown_cell(h) for h in header) + " |",
              "|" + "|".join(_MD_ALIGN[a] for a in align) + "|"]
     lines += ["| " + " | ".join(_markdown_cell(c) for c in r) + " |" for r in rows]
-    text = "\n".join(lines)
+    widths = " ".join(str(w) for w in _column_widths(header, rows))
+    text = "```{table}\n:widths: " + widths + "\n\n" + "\n".join(lines) + "\n```"
     return f"{caption}\n\n{text}" if caption else text
 
 
