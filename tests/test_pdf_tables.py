@@ -7,8 +7,8 @@ cut off at the margin. They now carry a MyST pipe table (``text/markdown``), whi
 gives the LaTeX builder before ``text/plain``. Checked on the PDF that the book builds:
 
 * the text (``pdftotext``) has no table printed as source: no Markdown pipe-table row, no rule
-  of dashes of the plain-text form, and no ``$...$`` span with LaTeX markup outside a string
-  literal of a code listing;
+  of dashes of the plain-text form, and no ``$...$`` span with LaTeX markup, on any line that is
+  not code (code has ASCII quotes; prose is set with typographic ones);
 * the LaTeX source has as many tables as the HTML pages have, so none became a code block.
 """
 
@@ -31,9 +31,13 @@ DOLLAR_SPAN = re.compile(r"(?<![\"'$])\$(?!\$)(?=[^$\n]*(?:\\[A-Za-z]|[_^]\{))[^
 
 
 def source_lines(text):
-    """Lines of PDF text that show a table or LaTeX as source."""
-    return [line for line in text.splitlines()
-            if PIPE_ROW.search(line) or PLAIN_RULE.match(line) or DOLLAR_SPAN.search(line)]
+    """Lines of PDF text that show a table or LaTeX as source.
+
+    A line with an ASCII quote is code (prose is set with typographic quotes and apostrophes),
+    where ``$...$`` and pipe rows are string literals (matplotlib labels, tables built in code).
+    """
+    return [line for line in text.splitlines() if not ('"' in line or "'" in line)
+            and (PIPE_ROW.search(line) or PLAIN_RULE.match(line) or DOLLAR_SPAN.search(line))]
 
 
 def test_source_line_rules_on_examples():
@@ -49,6 +53,8 @@ def test_source_line_rules_on_examples():
     typeset = [
         "B TB printed Eq. (4) 9 0 (exact) yes", "−1.1 × 10−8 mrad",
         'axes[0].plot(t, x, label=r"$\\psi$")', "ax.set(ylabel=\"$r_1$ [m]\")",
+        'checks.append((r"$S + S^{\\mathsf T}$, $S = B^{\\mathsf T}\\dot B$", "zero",',
+        'rows = ["| vehicle | rotors | roll torque |",',
         "the cost is $5, or $10 with tax", "x = a | b",
     ]
     assert not [line for line in typeset if source_lines(line)]
