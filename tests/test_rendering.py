@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from .conftest import CHROMIUM, offline_context
+from .conftest import CHROMIUM, ROOT, offline_context
 from .test_book import pages
 
 pytestmark = [pytest.mark.chapters, pytest.mark.xdist_group("book")]
@@ -130,3 +130,22 @@ def test_what_mathjax_leaves_agrees_with_the_static_scan(built_book):
     seen = [t[max(0, m.start() - 40): m.end() + 40] for t in texts for m in RAW.finditer(t)]
     assert not seen, seen
     assert not raw_latex(page_path.read_text(encoding="utf8"))
+
+
+MENU_ENTRY = re.compile(r'<span class="btn__text-container">([^<]*)</span>')
+
+
+def test_the_download_menu_offers_one_clearly_named_pdf(built_book):
+    """Not the theme's ".pdf" (the print dialog) beside "book.pdf": one entry that says what it gives."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("pdf_edition", ROOT / "book" / "_ext" / "pdf_edition.py")
+    pdf_edition = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(pdf_edition)
+    proc, html = built_book
+    assert proc.returncode == 0, "the book did not build"
+    expected = pdf_edition.BOOK_PDF_TEXT if (html / pdf_edition.PDF_NAME).exists() else pdf_edition.PRINT_TEXT
+    for path in (html / "book").glob("*.html"):
+        entries = MENU_ENTRY.findall(path.read_text(encoding="utf8", errors="replace"))
+        pdf = [e for e in entries if "pdf" in e.lower() or "print" in e.lower()]
+        assert pdf == [expected], f"{path.name}: the download menu offers {entries}"
