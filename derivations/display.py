@@ -327,17 +327,23 @@ def _printed_length(text):
     return sum(len(p) / 2 if k % 2 else len(p.replace("**", "").replace("`", "")) for k, p in enumerate(parts))
 
 
+_LINE_CHARS = 80  # characters of table text in a line of the PDF's text block, about
+
+
 def _column_widths(header, rows):
-    """Relative column widths: each column gets its longest unbreakable word, and a share of its
-    mean length, so that LaTeX wraps long cells instead of squeezing one-word columns."""
-    widths = []
+    """Relative column widths (in characters): each column its longest unbreakable word, and the
+    rest of a line shared by the columns whose mean cell is longer, so that LaTeX wraps long
+    cells instead of squeezing a one-word column past the margin."""
+    least, want = [], []
     for k in range(len(header)):
         cells = [str(header[k])] + [str(r[k]) for r in rows]
         words = [w for c in cells for w in _MATH_SPAN.sub(lambda m: "x" * int(len(m.group(0)) / 2), c).split()]
-        longest = max((len(w.replace("**", "")) for w in words), default=1)
-        mean = sum(_printed_length(c) for c in cells) / len(cells)
-        widths.append(max(longest + 2, round(min(mean, 40))))
-    return widths
+        least.append(max((len(w.replace("**", "")) for w in words), default=1) + 3)  # + the column's padding
+        want.append(max(least[-1], sum(_printed_length(c) for c in cells) / len(cells)))
+    free, extra = _LINE_CHARS - sum(least), [w - m for w, m in zip(want, least)]
+    if sum(want) <= _LINE_CHARS or free <= 0 or not sum(extra):
+        return [round(w) for w in want]
+    return [round(m + free * e / sum(extra)) for m, e in zip(least, extra)]
 
 
 def _markdown_table(header, rows, caption=None, align=None):
