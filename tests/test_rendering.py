@@ -1,4 +1,5 @@
-"""What the reader of the HTML book sees: no LaTeX source printed as text, no code clipped on the right.
+"""What the reader of the HTML book sees: no LaTeX source printed as text, no code clipped on the right,
+one PDF in the download menu.
 
 MathJax (configured by Sphinx and myst-parser) typesets ``\\(...\\)``, ``\\[...\\]`` and ``$$...$$``
 anywhere on a page except inside ``pre``, ``code``, ``script``, ``style`` and ``textarea``. So
@@ -125,7 +126,10 @@ def test_what_mathjax_leaves_agrees_with_the_static_scan(built_book):
         page.evaluate("MathJax.startup.promise")
         typeset = page.evaluate("document.querySelectorAll('mjx-container').length")
         texts = page.evaluate(_SEEN_RAW)
+        clipped = page.evaluate("Array.from(document.querySelectorAll('div.cell pre'))"
+                                ".filter(e => e.scrollWidth > e.clientWidth + 1).map(e => e.textContent.slice(0, 60))")
         browser.close()
+    assert not clipped, f"code cells clipped on the right at 1280 px (book/_ext/static/quadbook.css wraps them): {clipped}"
     assert typeset > 50  # the allocation matrices, the tables' math, the prose's math
     seen = [t[max(0, m.start() - 40): m.end() + 40] for t in texts for m in RAW.finditer(t)]
     assert not seen, seen
