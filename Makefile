@@ -42,7 +42,7 @@ $(STAMP): requirements.lock pyproject.toml | python-version
 LAB_FLAGS := --LabApp.app_settings_dir=$(CURDIR)/lab --config=$(CURDIR)/lab/jupyter_server_config.py $(if $(filter 0,$(shell id -u)),--allow-root)
 
 test: $(STAMP) browser latex
-	$(BIN)/python -m pytest -n 2 --dist loadgroup
+	$(BIN)/python -m pytest -n 2 --dist loadgroup --durations=25
 
 # The chapters missing from the execution cache run two at a time first; the build then reads them.
 book: $(STAMP)
