@@ -104,7 +104,9 @@ ALLOWED = {
         "120": "exercise data: 120 % of hover speed; the chosen roll of 120 deg", "3000": "the chosen motor limit, 3000-5500 rpm",
         "5500": "the chosen motor limit", "170": "the chosen yaw, 170 deg", "340": "the Euler difference 170 - (-170) deg",
         "5": "the chosen 5 s of flight", "11.1": "a figure number", "11.4": "a figure number", "11.6": "a figure number",
-        "90": "the chosen yaw turn, 90 deg",
+        "90": "the chosen yaw turn, 90 deg", "80": "the chosen much slower rate of the hold figure, 80 Hz",
+        "5000": "exercise statement: the upper end of the search range, 5000 Hz",
+        "0.001": "exercise statement: the resolution asked for, 0.001 Hz",
     },
     "book/estimation": {
         "2.1": "the product's name, Crazyflie 2.1", "0.5": "the chosen disturbance, a 0.5 m offset",
