@@ -16,7 +16,7 @@ __all__ = ["Sensors", "Measurements", "imu", "magnetometer", "measure_flight", "
            "BMI088_ACCEL_DENSITY"]
 
 #: Rate noise density of the Bosch BMI088 gyroscope (the Crazyflie 2.1's IMU), 0.014 deg/s/sqrt(Hz), in
-#: rad/s/sqrt(Hz). Datasheet BST-BMI088-DS001, as we recall it; not checked against the datasheet here.
+#: rad/s/sqrt(Hz). Typical value attributed to datasheet BST-BMI088-DS001, not checked against it.
 BMI088_GYRO_DENSITY = math.radians(0.014)
 #: Accelerometer noise density of the BMI088, 175 ug/sqrt(Hz), in m/s^2/sqrt(Hz) (same source and caveat).
 BMI088_ACCEL_DENSITY = 175e-6 * 9.80665
