@@ -88,3 +88,22 @@ def offline_context(pw, allowed):
 
     context.route("**/*", route)
     return browser, context, refused
+
+
+def pytest_collection_modifyitems(config, items):
+    """Put each test marked ``xdist_group(name)`` in its group under ``--dist loadgroup``.
+
+    pytest-xdist 3.8 marks the group by setting ``item._nodeid``, which pytest 9 no longer reads
+    (a node id is ``str(item._id)``): every group was then spread over both workers, and each
+    worker executed every chapter and built the book for itself. Same suffix, set where pytest 9
+    reads it; a no-op once xdist sets it itself.
+    """
+    if not getattr(config.option, "loadgroup", False):
+        return
+    from _pytest.nodeid import coerce_node_id
+
+    for item in items:
+        names = sorted({str(m.args[0] if m.args else m.kwargs.get("name", "default"))
+                        for m in item.iter_markers("xdist_group")})
+        if names and "@" not in item.nodeid.rsplit("]", 1)[-1]:
+            item._id = coerce_node_id(f"{item.nodeid}@{'_'.join(names)}")
