@@ -174,7 +174,7 @@ class ExtendedKalmanFilter:
         return nu, S
 
     def _update_one(self, position, yaw):
-        """The update of one filter, Eq. (11.f), with H a selection: P H^T = P[:, m], S = P[m, m] + R."""
+        """The update of one filter, Eq. (12.f) of the estimation chapter, with H a selection: P H^T = P[:, m], S = P[m, m] + R."""
         x, P, meas = self.x, self.P, self._meas
         r1, r2, r3 = position
         nu = np.array([float(r1) - x[3], float(r2) - x[4], float(r3) - x[5],

@@ -16,6 +16,7 @@ JSON (path, status, seconds, traceback) for the chapter tests. Exit status 1 if 
 
 import argparse
 import json
+import multiprocessing
 import os
 import sys
 import time
@@ -92,7 +93,10 @@ def execute_chapters(root, jobs=None, log=print):
     # The longest chapters first keeps both workers busy to the end; source size is a fair proxy.
     missing.sort(key=lambda p: -p.stat().st_size)
     if missing:
-        with ProcessPoolExecutor(max_workers=min(jobs, len(missing))) as pool:
+        # Fresh interpreters, not forks: a fork of this process (its SQLite engine, its threads)
+        # once left a chapter's client waiting for ever on an idle kernel.
+        spawn = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=min(jobs, len(missing)), mp_context=spawn) as pool:
             for path, nb, seconds, error in pool.map(_execute, missing):
                 if nb is None:
                     out[path] = Execution(path, "failed", seconds, error)
