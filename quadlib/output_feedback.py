@@ -25,7 +25,7 @@ class EstimatedStateController:
     time t_k = k / imu_rate the wrapper reads the IMU (with the sensor set's biases and noise), lets the
     estimator predict over the last interval with the previous IMU sample, corrects it with a
     motion-capture sample when one has arrived (``delay`` [s] after it was taken), and returns the
-    wrapped controller's command on the estimate, which ``simulate`` holds until t_{k+1}.
+    wrapped controller's command on the estimate, which ``simulate`` holds until the next sample.
 
     The wrapper keeps state (the estimator, the noise generator, the queue of delayed samples):
     build a new one for each flight. ``history()`` returns what it saw.

@@ -86,8 +86,11 @@ class CascadedPID:
 
     .. math::
 
-        D_k = \frac{T_f}{T_f + T} D_{k-1} - \frac{K_d}{T_f + T} (y_k - y_{k-1}), \quad
-        v_k = K_p e_k + I_k + D_k, \quad
+        D_k = \frac{T_f}{T_f + T} D_{k-1} - \frac{K_d}{T_f + T} (y_k - y_{k-1}),
+
+    .. math::
+
+        v_k = K_p e_k + I_k + D_k, \qquad
         I_{k+1} = I_k + T \left(K_i e_k + \frac{\bar v_k - v_k}{T_t}\right),
 
     where bar v is the output after its limit (the torque the mixer delivered; the acceleration
