@@ -126,7 +126,7 @@ class CascadedPID:
     crossovers : dict, optional
         Crossovers of the default design [rad/s], as ``quadlib.pid_design.DEFAULT_CROSSOVERS``.
     max_tilt : float, optional
-        Largest tilt the velocity loop asks for [rad], in (0, pi/2); default 35 degrees.
+        Largest tilt the velocity loop asks for [rad], in (0, pi/2); None (the default) means 35 degrees.
     anti_windup : bool, optional
         Back-calculation on the integrators (default True); False integrates plainly.
 
@@ -149,7 +149,7 @@ class CascadedPID:
 
     def __init__(self, params, *, rate_gains=None, attitude_gains=None, velocity_gains=None, position_gains=None,
                  rates=(500.0, 250.0, 50.0), x_ref=None, speed_limits=None, crossovers=None,
-                 max_tilt=np.radians(35.0), anti_windup=True):
+                 max_tilt=None, anti_windup=True):
         self.params = params
         mp = as_multirotor(params)
         self._mp = mp
@@ -167,6 +167,7 @@ class CascadedPID:
         check_angles("x_ref", self.x_ref[3:6])
         if np.abs(self.x_ref[[0, 1, 2, 4, 5, 9, 10, 11]]).max() > 0:
             raise ValueError("x_ref must be a hover point: zero rates, pitch, roll and velocity (any r and psi)")
+        max_tilt = np.radians(35.0) if max_tilt is None else max_tilt
         if not 0 < max_tilt < np.pi / 2:
             raise ValueError(f"max_tilt must lie in (0, pi/2) [rad], got {max_tilt!r}")
         self.max_tilt = float(max_tilt)
